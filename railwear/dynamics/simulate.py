@@ -462,8 +462,9 @@ def _solve(system: WheelsetSystem, duration: float, solution_file, solution_inte
         rec.sample(t_end, *rec._state())  # the final state
     except FloatingPointError as exc:
         raise _failure(system, exc) from exc
-    # the step guard: did a creep mode meet a rate beyond the step's stability limit?
-    check_step_growth(system.creep_rates, h, rec.patch[:rec.row], system.t0 + rec.t[:rec.row], "wheelset")
+    if status == "ok":  # the step guard: did a contact mode meet a rate beyond the step's stability limit?
+        check_step_growth(system.step_rates, h, rec.patch[:rec.row], system.t0 + rec.t[:rec.row], "wheelset",
+                          system.step.rates)
     return _assemble(system, rec, t_end, status, message, energy_window,
                      Path(solution_file) if solution_file is not None else None)
 

@@ -30,7 +30,7 @@ from .inputs import (build_table, check_model, check_table, profile_nodes, stati
                      wheel_rail_profiles)
 from .irregularity import IrregularitySamples, sample_irregularity
 from .rail_deposit import rail_nodes as _rail_nodes
-from .step_guard import CreepRateModel, creep_rate_model
+from .step_guard import StepRateModel, step_rate_model
 from .stepsize import DEFAULT_SAFETY, StepChoice, choose_time_step, mode_rates
 
 GRAVITY = 9.81  # [m/s²] (conventions: -9.81 along z)
@@ -99,7 +99,7 @@ class WheelsetSystem:
     buffers: dict = field(default_factory=dict)
     extra_force: object = None
     failure: dict = field(default_factory=dict)
-    creep_rates: CreepRateModel | None = None  # the creep modes' rates for the step guard (step_guard.py)
+    step_rates: StepRateModel | None = None  # the contact modes' rates for the step guard (step_guard.py)
     external_energy: float = 0.0  # work of extra_force at the RK44 stages [J]
     plan: object = None  # the design line it follows (railwear.vehicle.line.wheelset_plan), None: straight/steady
     carried_mass: float = 0.0  # m + F_v/g [kg]: the mass the curve's specific load acts on
@@ -379,10 +379,10 @@ def build_system(model, *, duration: float, load_case=None, state: SimulationSta
     springs = [("towing", k_tow, c_tow, mass), ("lateral suspension", k_y, c_y, mass),
                ("yaw suspension", k_psi, c_psi, inertia[2])]
 
-    def rates_at(f11_, f22_):
+    def rates_at(f11_, f22_, k_hertz=k_st):
         return mode_rates(speed=V, mass=mass, spin_inertia=inertia[1], roll_inertia=inertia[0],
                           yaw_inertia=inertia[2], radius=r_mean, half_gauge_b0=b0, f11=f11_, f22=f22_,
-                          hertz_stiffness=k_st, contact_damping_ratio=contact_damping_ratio, springs=springs)
+                          hertz_stiffness=k_hertz, contact_damping_ratio=contact_damping_ratio, springs=springs)
 
     rates = rates_at(f11, f22)
     h_user = sim.time_step_s if time_step is None else time_step
@@ -478,7 +478,7 @@ def build_system(model, *, duration: float, load_case=None, state: SimulationSta
                             plan=None if line is None else line[0],
                             carried_mass=(mass * GRAVITY + ws.vertical_load_N) / GRAVITY,
                             deposit_quadrature=quadrature,
-                            creep_rates=creep_rate_model(rates_at, f11, f22, params))  # the step guard
+                            step_rates=step_rate_model(rates_at, f11, f22, params, k_st))  # the step guard
     generic_nodes, force_function = [n_body], None
     if surface is not None or (vertical_track is not None and vertical_track is not False):
         from .surface_system import attach  # issue 11: wheel surface r(s, τ) and vertical track

@@ -31,7 +31,7 @@ from railwear.dynamics.flange_friction import flange_friction_params
 from railwear.dynamics.inputs import (build_table, check_model, check_table, profile_nodes, static_state,
                                       wear_law_params, wheel_rail_profiles)
 from railwear.dynamics.irregularity import sample_irregularity
-from railwear.dynamics.step_guard import CreepRateModel, creep_rate_model
+from railwear.dynamics.step_guard import StepRateModel, step_rate_model
 from railwear.dynamics.stepsize import StepChoice, choose_time_step, kind_safeties, mode_rates
 from railwear.dynamics.system import (DEFAULT_CONTACT_DAMPING_RATIO, NO_IRREGULARITY, TRACK_AHEAD_FACTOR,
                                       TRACK_AHEAD_M, TRACK_BEHIND_M, initial_equilibrium, track_at_start)
@@ -96,7 +96,7 @@ class VehicleSystem:
     # None, or (q row, qd row, record row, ledger call count after that call) that the next call — the first
     # RK44 stage of an output step, at (t_n, q_n, qd_n) itself — copies its coordinates and outputs into
     tap: list = field(default_factory=lambda: [None])
-    creep_rates: CreepRateModel | None = None  # the creep modes' rates for the step guard (step_guard.py)
+    step_rates: StepRateModel | None = None  # the contact modes' rates for the step guard (step_guard.py)
 
     def record_slice(self) -> slice:
         """The part of ``out`` an output row keeps: patch outputs, records and the vehicle record (contiguous)."""
@@ -291,7 +291,7 @@ def build_vehicle(model, *, duration: float, load_case=None, curve: CurveSpec | 
     f22 = ct.shear_modulus_Pa * a_st * b_st * c22
     V_step = min(V, v_low)  # the step size holds at the lowest speed of the run (creep damping ~ 1/V)
 
-    def rates_at(f11_, f22_):
+    def rates_at(f11_, f22_, k_hertz=k_st):
         springs = []
         for lab, st, m in (("primary", prim, ws.mass_kg), ("primary on the bogie", prim, bog.mass_kg / 4.0),
                            ("secondary", sec, bog.mass_kg / 2.0)):
@@ -299,7 +299,7 @@ def build_vehicle(model, *, duration: float, load_case=None, curve: CurveSpec | 
                 springs.append((lab, 2.0 * k_, 2.0 * c_, m))
         springs.append(("yaw damper", 0.0, 2.0 * sec.yaw_damping_Ns_per_m, bog.mass_kg / 2.0))
         if support is not None:  # the rail pair between its supports and the two Hertz springs
-            springs.append(("track mass on Hertz", 2.0 * k_st + 2.0 * support["kz"], 2.0 * support["cz"],
+            springs.append(("track mass on Hertz", 2.0 * k_hertz + 2.0 * support["kz"], 2.0 * support["cz"],
                             2.0 * support["mz"]))
             springs.append(("track lateral", 2.0 * support["ky"], 2.0 * support["cy"], 2.0 * support["my"]))
             # the light lateral rail mass also carries the creep forces' damping 2 f22 / V of the wheelset above
@@ -307,7 +307,7 @@ def build_vehicle(model, *, duration: float, load_case=None, curve: CurveSpec | 
                             2.0 * support["my"]))
         return mode_rates(speed=V_step, mass=ws.mass_kg, spin_inertia=ws.spin_inertia_kg_m2,
                           roll_inertia=ws.roll_inertia_kg_m2, yaw_inertia=ws.yaw_inertia_kg_m2, radius=r_mean,
-                          half_gauge_b0=b0, f11=f11_, f22=f22_, hertz_stiffness=k_st,
+                          half_gauge_b0=b0, f11=f11_, f22=f22_, hertz_stiffness=k_hertz,
                           contact_damping_ratio=contact_damping_ratio, springs=springs)
 
     rates = rates_at(f11, f22)
@@ -471,7 +471,7 @@ def build_vehicle(model, *, duration: float, load_case=None, curve: CurveSpec | 
         body_loads=body_b, load_numbers=load_numbers, conn_objects=conn_objects,
         conn_base=np.array(conn_base, dtype=float).reshape(-1, 3), guide_load=guide_load, guide_mass=m_guide,
         deposit_quadrature=deposit_quadrature(model),
-        creep_rates=creep_rate_model(rates_at, f11, f22, wsp))  # the run-time step guard (dynamics/step_guard.py)
+        step_rates=step_rate_model(rates_at, f11, f22, wsp, k_st))  # the run-time step guard (dynamics/step_guard.py)
     # no mass matrix: the bodies carry their own (a zero dense block would couple all nodes in the solver)
     mbs.AddObject(eu.ObjectGenericODE2(nodeNumbers=nodes + track_nodes,
                                        forceUserFunction=_force_function(system)))

@@ -201,8 +201,9 @@ def simulate_vehicle(model, duration: float, *, curve=None, load_case=None, stat
         except FloatingPointError as exc:  # the final row's state: a SimulationError with its time, as in the run
             raise _failure(system, exc) from exc
         rec.finish()
-        # the step guard: did a creep mode meet a rate beyond the step's stability limit?
-        check_step_growth(system.creep_rates, h, rec.patch[:rec.row], system.t0 + rec.scalars[:rec.row, 0], "vehicle")
+        if status == "ok":  # the step guard: did a contact mode meet a rate beyond the step's stability limit?
+            check_step_growth(system.step_rates, h, rec.patch[:rec.row], system.t0 + rec.scalars[:rec.row, 0],
+                              "vehicle", system.step.rates)
         return _assemble(system, rec, t_end, status, message, energy_window, VehicleState(system.t0 + t_end, q, qd))
     finally:
         system.mbs.Reset()  # break the user-function reference cycle (railwear.dynamics.simulate._release)

@@ -26,12 +26,17 @@ def _params(mu=0.4, nx=16, ny=16, flange=0.0):
     return p
 
 
-def _rates_at(f11, f22):
-    """A builder's rates: two wheelset creep modes, a rail mode affine in f22, and modes without f."""
+K_HERTZ = 1.5e9  # a static contact stiffness per wheel [N/m]
+
+
+def _rates_at(f11, f22, k=K_HERTZ):
+    """A builder's rates: two wheelset creep modes, a rail mode affine in f22, two Hertz modes (ω² affine in
+    k) and modes without contact numbers."""
     return {"spin (longitudinal creep)": 2.0 * f11 * 0.46**2 / (112.0 * 40.0),
             "lateral creep": 2.0 * f22 / (1813.0 * 40.0),
             "track lateral creep damper": (2.0e5 + 2.0 * f22 / 40.0) / 400.0,
-            "track lateral damper": 2.0e5 / 400.0, "vertical Hertz": 1300.0, "primary spring": 80.0}
+            "track lateral damper": 2.0e5 / 400.0, "vertical Hertz": math.sqrt(2.0 * k / 1813.0),
+            "track mass on Hertz spring": math.sqrt((2.0 * k + 1.0e6) / 300.0), "primary spring": 80.0}
 
 
 def test_rk4_amplification_is_rk4_of_the_exponential():
@@ -43,8 +48,24 @@ def test_rk4_amplification_is_rk4_of_the_exponential():
     assert sg.rk4_real_amplification(2.7) < 1.0 < sg.rk4_real_amplification(2.9)
 
 
-def test_creep_rate_model_takes_the_affine_creep_modes_only():
-    m = sg.creep_rate_model(_rates_at, 9.0e6, 8.0e6, _params())
+def test_rk4_amplification_on_the_imaginary_axis():
+    # |R(iy)|² = 1 − y⁶/72 + y⁸/576 (R the degree-4 Taylor polynomial of e^z, z = iy): 1 at 2√2 (Hairer & Wanner II,
+    # fig. IV.2.1), the complex polynomial evaluated directly elsewhere
+    y = np.linspace(0.1, 3.5, 35)
+    z = 1j * y
+    assert np.allclose(sg.rk4_imaginary_amplification(y), np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24), rtol=1e-13)
+    assert sg.rk4_imaginary_amplification(2.0 * math.sqrt(2.0)) == pytest.approx(1.0, abs=1e-14)
+    assert sg.rk4_imaginary_amplification(2.7) < 1.0 < sg.rk4_imaginary_amplification(2.9)
+
+
+def test_contact_stiffness_is_the_kernels_linearised_hertz():
+    # N = K δ^1.5 → dN/dδ = 1.5 N/δ (Hertz; the kernel's HERTZ_STIFFNESS_FACTOR); an unloaded patch adds nothing
+    k = sg.wheel_contact_stiffness(np.array([[6.0e4, 0.0], [3.0e4, 2.0e4]]), np.array([[6.0e-5, 0.0], [4.0e-5, 1e-5]]))
+    assert k == pytest.approx([1.5e9, 1.5 * 3.0e4 / 4.0e-5 + 1.5 * 2.0e4 / 1.0e-5])
+
+
+def test_step_rate_model_takes_the_affine_contact_modes_only():
+    m = sg.step_rate_model(_rates_at, 9.0e6, 8.0e6, _params(), K_HERTZ)
     assert m.names == ("spin (longitudinal creep)", "lateral creep", "track lateral creep damper")
     assert m.wheelset_mode.tolist() == [True, True, False]
     for i, name in enumerate(m.names):  # the affine form reproduces the rates at other coefficients
@@ -52,10 +73,15 @@ def test_creep_rate_model_takes_the_affine_creep_modes_only():
     assert m.base[2] == pytest.approx(500.0)
     # the FASTSIM grid's unsaturated slope over Kalker's coefficient: 1.065 on 16 x 16, 1.134 on 8 x 8
     assert m.grid_factor == pytest.approx(1.0646, abs=2e-4)
-    assert sg.creep_rate_model(_rates_at, 9.0e6, 8.0e6, _params(nx=8, ny=8)).grid_factor == pytest.approx(1.1338, abs=2e-4)
-    assert sg.creep_rate_model(_rates_at, 9.0e6, 8.0e6, _params(flange=0.5)).friction == 0.5  # the stiffer μ
-    with pytest.raises(ValueError, match="f11, f22"):
-        sg.creep_rate_model(_rates_at, 0.0, 8.0e6, _params())
+    assert sg.step_rate_model(_rates_at, 9.0e6, 8.0e6, _params(nx=8, ny=8), K_HERTZ).grid_factor == pytest.approx(1.1338, abs=2e-4)
+    assert sg.step_rate_model(_rates_at, 9.0e6, 8.0e6, _params(flange=0.5), K_HERTZ).friction == 0.5  # the stiffer μ
+    assert m.hertz_names == ("vertical Hertz", "track mass on Hertz spring")
+    for i, name in enumerate(m.hertz_names):  # ω² affine in k
+        assert math.sqrt(m.hertz_base[i] + m.hertz_per_k[i] * 3.0e9) == pytest.approx(_rates_at(1.0, 1.0, 3.0e9)[name])
+    with pytest.raises(ValueError, match="f11"):
+        sg.step_rate_model(_rates_at, 0.0, 8.0e6, _params(), K_HERTZ)
+    with pytest.raises(ValueError, match="not affine"):
+        sg.step_rate_model(lambda f11, f22, k=K_HERTZ: {"vertical Hertz": k**0.25}, 9.0e6, 8.0e6, _params(), K_HERTZ)
 
 
 def test_wheel_creep_coefficients_are_kalkers():
@@ -73,7 +99,7 @@ def test_wheel_creep_coefficients_are_kalkers():
 
 
 def test_tangent_is_fastsims_slope_and_falls_with_saturation():
-    m = sg.creep_rate_model(_rates_at, 9.0e6, 8.0e6, _params())
+    m = sg.step_rate_model(_rates_at, 9.0e6, 8.0e6, _params(), K_HERTZ)
     a, b, n = 6.0e-3, 4.0e-3, 7.0e4
     one = np.ones((1, 1))
 
@@ -95,7 +121,7 @@ def test_tangent_is_fastsims_slope_and_falls_with_saturation():
 
 
 def test_step_growth_is_the_largest_stretch():
-    m = sg.creep_rate_model(_rates_at, 9.0e6, 8.0e6, _params())
+    m = sg.step_rate_model(_rates_at, 9.0e6, 8.0e6, _params(), K_HERTZ)
     h, nt = 1.0e-4, 40
     i = m.names.index("track lateral creep damper")
     f_at = lambda x: (x / h - m.base[i]) / m.per_f22[i]  # f22 that gives λh = x on this mode  # noqa: E731
@@ -113,17 +139,18 @@ def test_step_growth_is_the_largest_stretch():
     assert quiet.growth == 1.0 and quiet.mode == ""
 
 
-def _patches(nt, normal, semi):
+def _patches(nt, normal, semi, penetration=1.0):
     pat = np.zeros((nt, 2, 2, K.NPOUT))
     pat[:, :, 0, K.O_N] = normal
     pat[:, :, 0, K.O_A] = pat[:, :, 0, K.O_B] = semi
     pat[:, :, 0, K.O_XI] = 1.0e-5
+    pat[:, :, 0, K.O_PEN] = penetration  # 1 m: a soft contact, Hertz modes far from their limit
     return pat
 
 
 def test_check_stops_a_sustained_instability_and_passes_a_safe_run():
     f_static = G * 5.0e-3**2 * 4.12
-    m = sg.creep_rate_model(_rates_at, f_static, f_static, _params())
+    m = sg.step_rate_model(_rates_at, f_static, f_static, _params(), K_HERTZ)
     h_limit = sg.RK4_REAL_LIMIT / _rates_at(f_static, f_static)["track lateral creep damper"]
     safe = sg.check_step_growth(m, 0.7 * h_limit, _patches(200, 8.0e4, 5.0e-3), np.arange(200) * 0.7 * h_limit,
                                 "wheelset")
@@ -132,31 +159,87 @@ def test_check_stops_a_sustained_instability_and_passes_a_safe_run():
         sg.check_step_growth(m, 1.2 * h_limit, _patches(200, 8.0e4, 5.0e-3), np.arange(200) * 1.2 * h_limit,
                              "wheelset")
     t = np.arange(3.0)
+    # the Hertz modes beyond their limit: the stiffness 1.5 N/δ of every row puts "vertical Hertz" at 1.2 × 2√2
+    # (and the light track mass on its Hertz spring further)
+    k_beyond = (1.2 * sg.RK4_IMAGINARY_LIMIT / (0.5 * h_limit))**2 * 1813.0 / 2.0
+    with pytest.raises(SimulationError, match="Hertz spring'.*limit for this mode is 2.828"):
+        sg.check_step_growth(m, 0.5 * h_limit, _patches(200, 8.0e4, 5.0e-3, 1.5 * 8.0e4 / k_beyond),
+                             np.arange(200) * 0.5 * h_limit, "wheelset")
     assert sg.check_step_growth(None, 1.0, _patches(3, 1.0, 1.0), t[:3], "wheelset") == sg.NO_GROWTH
 
 
-def test_single_wheelset_run_is_checked(monkeypatch):
-    # the guard is wired into simulate: quick.toml at twice its step reaches λh 3.2 on the spin mode for a
-    # few rows (growth ≈ 1.7); with the limit lowered below that the run stops
+def test_a_step_beyond_a_static_limit_is_refused_first():
+    rates = {"vertical Hertz": 1000.0, "lateral creep": 500.0, "yaw suspension damper": 100.0}
+    assert sg.static_limit_message(rates, 2.8e-3, "wheelset") is None  # ωh 2.8 < 2√2, λh 1.4 < 2.785
+    message = sg.static_limit_message(rates, 2.9e-3, "wheelset")
+    assert "'vertical Hertz' mode at the static state (1.03 × the limit" in message
+    assert "'lateral creep' mode" in sg.static_limit_message({"lateral creep": 500.0}, 5.6e-3, "vehicle")
+    with pytest.raises(SimulationError, match="at the static state"):
+        sg.check_step_growth(None, 2.9e-3, np.zeros((2, 2, 2, K.NPOUT)), np.zeros(2), "wheelset", rates)
+
+
+def test_single_wheelset_runs_are_checked(monkeypatch):
+    # quick.toml's step is 1 ms (vertical Hertz at 0.4 of the limit). At 3 ms ωh = 3.26 > 2√2 at the static
+    # state, and the run used to end "ok" (the frozen-coefficient growth was 6e8). At 2 ms the spin mode
+    # reaches λh 3.1 for a few rows (growth ≈ 1.5, passes): with the limit lowered the growth stops the run.
     import railwear
     from railwear.dynamics import simulate
 
     model = railwear.load_model(MODELS / "quick.toml")
-    r = simulate(model, 0.3)
-    assert r.status == "ok"
+    assert simulate(model, 0.3).status == "ok"
+    with pytest.raises(SimulationError, match="step 3 ms is beyond RK4's stability limit of the 'vertical Hertz'"):
+        simulate(model, 0.5, time_step=3.0e-3)  # (at 0.81 s it leaves the contact table: that status says so)
+    assert simulate(model, 1.0, time_step=2.0e-3).status == "ok"
     monkeypatch.setattr(sg, "GROWTH_LIMIT", 1.0 + 1e-9)
-    with pytest.raises(SimulationError, match="RK44 step 4 ms is beyond the stability limit"):
-        simulate(model, 1.5, time_step=4.0e-3)
+    with pytest.raises(SimulationError, match="'spin \\(longitudinal creep\\)' mode as the run met it"):
+        simulate(model, 1.0, time_step=2.0e-3)
+
+
+def _reproduces_the_step_rule(step, model):
+    """The guard's affine forms at the static coefficients give the step rule's own rates (the seam
+    between the builder's rate function and the guard)."""
+    for i, name in enumerate(model.names):
+        static = model.base[i] + model.per_f11[i] * model.static_f11 + model.per_f22[i] * model.static_f22
+        assert static == pytest.approx(step.rates[name], rel=1e-12), name
+    for i, name in enumerate(model.hertz_names):
+        assert math.sqrt(model.hertz_base[i] + model.hertz_per_k[i] * model.static_k) == pytest.approx(
+            step.rates[name], rel=1e-12), name
+    return True
+
+
+def test_the_wheelsets_guard_model_is_its_step_rule():
+    import railwear
+    from railwear.dynamics.system import build_system
+
+    system = build_system(railwear.load_model(MODELS / "quick.toml"), duration=0.01)
+    try:
+        assert system.step_rates.names == ("spin (longitudinal creep)", "longitudinal creep", "lateral creep",
+                                           "yaw (longitudinal creep)")
+        assert system.step_rates.hertz_names == ("vertical Hertz", "roll Hertz")
+        assert _reproduces_the_step_rule(system.step, system.step_rates)
+    finally:
+        system.mbs.Reset()
 
 
 @pytest.mark.slow
-def test_vehicle_beyond_the_creep_limit_stops():
+def test_vehicle_runs_are_checked(monkeypatch):
     # models/manchester_r600.toml at 0.4 ms: the flexible track's lateral creep damper at λh = 2.85 at the
     # static patch, beyond RK4's 2.785; the run used to end "ok" with +35 % frictional power
-    # (benchmarks/study_step_size.py, docs/dynamics.md "Solver and step size")
+    # (benchmarks/study_step_size.py, docs/dynamics.md "Solver and step size"). manchester_r1200.toml at
+    # 0.4 ms (0.75 of that limit at the static patch) reaches λh 3.3 in the settling (growth 54, passes);
+    # with the limit lowered the growth stops it.
     import railwear
-    from railwear.vehicle import simulate_vehicle
+    from railwear.vehicle import build_vehicle, simulate_vehicle
 
-    model = railwear.load_model(MODELS / "manchester_r600.toml")
-    with pytest.raises(SimulationError, match="'track lateral creep damper'"):
-        simulate_vehicle(model, 1.5, time_step=4.0e-4)
+    system = build_vehicle(railwear.load_model(MODELS / "manchester_r1200.toml"), duration=0.01)
+    try:
+        assert "track lateral creep damper" in system.step_rates.names
+        assert "track mass on Hertz spring" in system.step_rates.hertz_names
+        assert _reproduces_the_step_rule(system.step, system.step_rates)
+    finally:
+        system.mbs.Reset()
+    with pytest.raises(SimulationError, match="'track lateral creep damper' mode at the static state"):
+        simulate_vehicle(railwear.load_model(MODELS / "manchester_r600.toml"), 0.2, time_step=4.0e-4)
+    monkeypatch.setattr(sg, "GROWTH_LIMIT", 10.0)
+    with pytest.raises(SimulationError, match="'track lateral creep damper' mode as the run met it"):
+        simulate_vehicle(railwear.load_model(MODELS / "manchester_r1200.toml"), 2.5, time_step=4.0e-4)
