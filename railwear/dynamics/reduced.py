@@ -27,6 +27,7 @@ from .inputs import (build_table, check_model, check_table, dual_lengths, profil
 from .irregularity import sample_irregularity
 from .result import EnergyBalance, SimulationError, SimulationResult, fail_non_finite
 from .rk44 import rk44_settings, solve_rk44, step_counts
+from .step_guard import StepRateModel, check_step_growth, step_rate_model
 from .stepsize import (DEFAULT_SAFETY, RK4_STABILITY_RADIUS, STEP_COUNT_SLACK, StepChoice, choose_time_step,
                        mode_rates)
 from .system import (GRAVITY, NO_IRREGULARITY, STATE_SPEED_TOLERANCE, TRACK_AHEAD_FACTOR, TRACK_AHEAD_M,
@@ -151,6 +152,7 @@ class ReducedSystem:
     failure: dict = field(default_factory=dict)
     pending_row: object = None  # the recorder, when the next force call (a first stage) is to give a row
     deposit_quadrature: str = "stages"  # [simulation].deposit_quadrature (railwear/dynamics/deposit_spec.py)
+    step_rates: StepRateModel | None = None  # the creep modes' rates for the step guard (step_guard.py)
 
     def evaluate(self, q, qd, t: float):
         """The kernel at (q, qd) (2,) and solver time t, no ledger: (gen (2,), patch_out, rec) (views)."""
@@ -264,11 +266,14 @@ def build_reduced(model, *, duration: float, load_case=None, state: SimulationSt
     from railwear.geometry.track import TAPE_CIRCLE_FROM_FLANGE_BACK
 
     b0 = 0.5 * ws.flange_back_distance_m + TAPE_CIRCLE_FROM_FLANGE_BACK
-    rates = mode_rates(speed=V, mass=mass, spin_inertia=ws.spin_inertia_kg_m2, roll_inertia=ws.roll_inertia_kg_m2,
-                       yaw_inertia=i_yaw, radius=ws.nominal_radius_m, half_gauge_b0=b0, f11=f11, f22=f22,
-                       hertz_stiffness=1.0, springs=[("lateral suspension", k_y, c_y, mass),
-                                                     ("yaw suspension", k_psi, c_psi, i_yaw)])
-    rates = reduced_mode_rates(rates, weight=weight, mass=mass, stat=stat, y_start=y_lo, y_step=float(table.y_step))
+    def rates_at(f11_, f22_, k_hertz=1.0):  # the Hertz modes are constrained away (k only a placeholder)
+        rates = mode_rates(speed=V, mass=mass, spin_inertia=ws.spin_inertia_kg_m2,
+                           roll_inertia=ws.roll_inertia_kg_m2, yaw_inertia=i_yaw, radius=ws.nominal_radius_m,
+                           half_gauge_b0=b0, f11=f11_, f22=f22_, hertz_stiffness=k_hertz,
+                           springs=[("lateral suspension", k_y, c_y, mass), ("yaw suspension", k_psi, c_psi, i_yaw)])
+        return reduced_mode_rates(rates, weight=weight, mass=mass, stat=stat, y_start=y_lo, y_step=float(table.y_step))
+
+    rates = rates_at(f11, f22)
     step = reduced_time_step(rates, sim.output_interval_s, safety=safety)
     h_user = sim.time_step_s if time_step is None else time_step
     if h_user:
@@ -314,7 +319,8 @@ def build_reduced(model, *, duration: float, load_case=None, state: SimulationSt
     system = ReducedSystem(SC=SC, mbs=mbs, node=node, params=params, stat=stat, profile_s=profile_s, step=step,
                            speed=V, t0=t0, x0=x0, mass=mass, yaw_inertia=i_yaw,
                            output_interval=sim.output_interval_s, buffers=b,
-                           deposit_quadrature=deposit_quadrature(model))
+                           deposit_quadrature=deposit_quadrature(model),
+                           step_rates=step_rate_model(rates_at, f11, f22, params, 1.0, flange=False))
     mbs.AddObject(eu.ObjectGenericODE2(nodeNumbers=[node], massMatrix=np.diag([mass, i_yaw]),
                                        forceUserFunction=_make_force_function(system)))
     mbs.Assemble()
@@ -478,6 +484,9 @@ def simulate_reduced(model, duration, *, solution_file=None, solution_interval=N
             rec.sample(t_end, *rec.state())
         except FloatingPointError as exc:
             raise _error(system, exc) from exc
+        if status == "ok":  # the step guard: did a creep mode meet a rate beyond the step's stability limit?
+            check_step_growth(system.step_rates, h, rec.patch[:rec.row], system.t0 + rec.rows[:rec.row, 0],
+                              "reduced wheelset", system.step.rates)
         return _assemble(system, rec, t_end, status, message, energy_window,
                          Path(solution_file) if solution_file is not None else None)
     finally:

@@ -35,8 +35,8 @@ axis, is left out: the safe side).
 A growth above GROWTH_LIMIT stops the run with a SimulationError naming the mode, the wheel, the time and
 the step; so does, first, a step beyond RK4's limit for any mode of the step rule at the static state (a
 user's step: the Hertz modes can lose contact and fly before a perturbation has grown 10⁶-fold). Only runs
-that would end "ok" are checked (a run that left the contact table says so by its status). Not covered: the
-reduced wheelset model.
+that would end "ok" are checked (a run that left the contact table says so by its status). The reduced wheelset
+model (its creep modes; its Hertz modes are constrained away) is checked as well.
 """
 
 from __future__ import annotations
@@ -117,10 +117,12 @@ class StepGrowth(NamedTuple):
 NO_GROWTH = StepGrowth(1.0, "", -1, math.nan, 0.0)
 
 
-def step_rate_model(rates_at: Callable[..., dict], f11: float, f22: float, params, k: float) -> StepRateModel:
+def step_rate_model(rates_at: Callable[..., dict], f11: float, f22: float, params, k: float, *,
+                    flange: bool = True) -> StepRateModel:
     """The affine forms (:class:`StepRateModel`) of ``rates_at(f11, f22, k)`` [1/s] (a builder's mode rates
     with per-wheel Kalker coefficients f11, f22 [N] and contact stiffness k [N/m]); ``f11``, ``f22``, ``k``:
-    the static ones; ``params``: one wheelset's kernel parameters (railwear.dynamics._kernels P_*)."""
+    the static ones; ``params``: one wheelset's kernel parameters (railwear.dynamics._kernels P_*);
+    ``flange``: whether they carry the flange friction slots (not the reduced model's)."""
     from . import _kernels as K
 
     for key, v in (("f11", f11), ("f22", f22), ("k", k)):
@@ -134,7 +136,7 @@ def step_rate_model(rates_at: Callable[..., dict], f11: float, f22: float, param
         if abs(h2[n]**2 - 2.0 * h1[n]**2 + h0.get(n, 0.0)**2) > AFFINE_TOLERANCE * h2[n]**2:
             raise ValueError(f"rates_at: the mode {n!r} is not affine in the contact stiffness (ω²)")
     friction = float(params[K.P_FRICTION])
-    if params[K.P_FLANGE_ANGLE] > 0.0:  # a flange friction state: the stiffer tangent of the two μ
+    if flange and params[K.P_FLANGE_ANGLE] > 0.0:  # a flange friction state: the stiffer tangent of the two μ
         friction = max(friction, float(params[K.P_FLANGE_FRICTION]))
     model = StepRateModel(
         names, np.array([n in OVERDAMPED_MODES for n in names], dtype=bool), np.array([r0[n] for n in names]),

@@ -243,3 +243,18 @@ def test_vehicle_runs_are_checked(monkeypatch):
     monkeypatch.setattr(sg, "GROWTH_LIMIT", 10.0)
     with pytest.raises(SimulationError, match="'track lateral creep damper' mode as the run met it"):
         simulate_vehicle(railwear.load_model(MODELS / "manchester_r1200.toml"), 2.5, time_step=4.0e-4)
+
+
+def test_reduced_wheelset_runs_are_checked():
+    # the reduced model's default step (4 ms, the yaw suspension spring at 0.4 of its limit) passes; at 12 ms
+    # that spring is beyond 2√2 at the static state
+    import dataclasses
+
+    import railwear
+    from railwear.dynamics import simulate
+
+    m = railwear.load_model(MODELS / "s1002_60e1_tangent.toml")
+    m = dataclasses.replace(m, simulation=dataclasses.replace(m.simulation, wheelset_model="reduced"))
+    assert simulate(m, 0.5).status == "ok"
+    with pytest.raises(SimulationError, match="reduced wheelset simulation: the RK44 step 12 ms is beyond RK4's"):
+        simulate(m, 0.5, time_step=0.012)
