@@ -23,6 +23,9 @@ _W2 = 0.6
 _W3 = 0.3
 _EPS_REL = 1e-6
 _EPS_ABS = 1e-40  # floor for flat data; keeps Π(s_k+ε)² > 0 in float64 (1e-160)
+# The same linear weights divided by _W1 (weno5_pair_split: only their ratios enter the combination).
+_R2 = 6.0
+_R3 = 3.0
 
 
 @numba.njit(cache=True, inline="always", fastmath=True, error_model="numpy")
@@ -82,6 +85,47 @@ def weno5_pair(v1, v2, v3, v4, v5):
     fwd = _weno5_combine(p1, p2, p3, q1, q2, q3)
     r1, r2, r3 = _weno5_stencils(v5, v4, v3, v2, v1)
     rev = _weno5_combine(r1, r2, r3, q3, q2, q1)
+    return fwd, rev
+
+
+@numba.njit(cache=True, inline="always", fastmath=True, error_model="numpy")
+def weno5_pair_split(v1, v2, v3, v4, v5):
+    """weno5_pair in fewer operations: (weno5(v1..v5), weno5(v5..v1)), equal in exact arithmetic.
+
+    The split form of Jiang & Peng (2000) (Osher & Fedkiw 2003, sec. 3.4): the candidate p2 of the
+    middle stencil plus Σ_k ω_k (p_k - p2), where p1 - p2 = -Δ³_0/3 and p3 - p2 = -Δ³_1/6 are third
+    differences of the window, so one stencil per direction remains instead of three. With
+    e_k = v_{k+2} - v_{k+1} (k = 0..3) and t_k = e_{k+1} - e_k: p2 = v3 + e1/6 + e2/3, Δ³_0 = t1 - t0,
+    Δ³_1 = t2 - t1, and the indicators s_k of weno5_pair are 13/12·t² + 1/4·b² with the same b. The
+    weights are those of weno5_pair multiplied through by q1·q2·q3/_W1 (ratios 1 : _R2 : _R3); ε uses
+    max|v|², which equals max v² exactly (rounding a square is monotone). Results differ from
+    weno5_pair by round-off only (tests/evolution/test_flux.py). The reversed window mirrors e and t.
+    """
+    e0 = v2 - v1
+    e1 = v3 - v2
+    e2 = v4 - v3
+    e3 = v5 - v4
+    t0 = e1 - e0
+    t1 = e2 - e1
+    t2 = e3 - e2
+    b = 3.0 * e1 - e0  # v1 - 4 v2 + 3 v3
+    s1 = 13.0 / 12.0 * t0 * t0 + 0.25 * b * b
+    b = e1 + e2  # v4 - v2
+    s2 = 13.0 / 12.0 * t1 * t1 + 0.25 * b * b
+    b = e3 - 3.0 * e2  # 3 v3 - 4 v4 + v5
+    s3 = 13.0 / 12.0 * t2 * t2 + 0.25 * b * b
+    a = max(abs(v1), abs(v2), abs(v3), abs(v4), abs(v5))
+    eps = _EPS_REL * (a * a) + _EPS_ABS
+    q1 = (s1 + eps) * (s1 + eps)
+    q2 = (s2 + eps) * (s2 + eps)
+    q3 = (s3 + eps) * (s3 + eps)
+    p12 = q1 * q2
+    p23 = q2 * q3
+    a2 = _R2 * (q1 * q3)  # the middle weight, the same in both directions
+    g0 = t1 - t0
+    g1 = t2 - t1
+    fwd = (v3 + e1 / 6.0 + e2 / 3.0) - (p23 * g0 / 3.0 + _R3 * p12 * g1 / 6.0) / (p23 + a2 + _R3 * p12)
+    rev = (v3 - e1 / 3.0 - e2 / 6.0) + (p12 * g1 / 3.0 + _R3 * p23 * g0 / 6.0) / (p12 + a2 + _R3 * p23)
     return fwd, rev
 
 

@@ -10,7 +10,7 @@ import math
 
 import numba
 
-from railwear.evolution._flux import LAX_FRIEDRICHS, WENO5, godunov_slope_1d, weno5_pair
+from railwear.evolution._flux import LAX_FRIEDRICHS, WENO5, godunov_slope_1d, weno5_pair_split
 
 NGHOST = 3  # ghost nodes on each side (WENO5 stencil half-width)
 # Smallest metric factor J = 1 - κ_ref·Ψ accepted: near the reference's centre of curvature the offset
@@ -36,24 +36,48 @@ def fill_ghosts(psi, periodic, work):
             work[n + NGHOST - 1 + k] = psi[n - 1] + k * dr
 
 
+@numba.njit(cache=True)
+def _ghost_ends(psi, periodic, work):
+    """fill_ghosts on the 2·NGHOST first and last entries of work only (the ghosts and their neighbours)."""
+    n = psi.size
+    for k in range(NGHOST):
+        work[NGHOST + k] = psi[k]
+        work[n + k] = psi[n - NGHOST + k]
+    if periodic:
+        for k in range(NGHOST):
+            work[k] = psi[n - NGHOST + k]
+            work[n + NGHOST + k] = psi[k]
+    else:
+        dl = psi[1] - psi[0]
+        dr = psi[n - 1] - psi[n - 2]
+        for k in range(1, NGHOST + 1):
+            work[NGHOST - k] = psi[0] - k * dl
+            work[n + NGHOST - 1 + k] = psi[n - 1] + k * dr
+
+
 @numba.njit(cache=True, fastmath=True, error_model="numpy")
 def one_sided_slopes(psi, h, scheme, periodic, work, diff, pm, pp):
     """Backward and forward slopes at every node: plain differences, or WENO5 (scheme == WENO5).
 
     work (n+6,), diff (n+5,) scratch; pm, pp (n+1,) out: pm[j] and pp[j+1] are node j's slopes (the
     forward slope of node j and the backward one of node j+1 share a 5-difference window). Loops are
-    branch-free so that LLVM vectorises.
+    branch-free so that LLVM vectorises. diff[k] is the slope between the ghosted nodes k - 3 and k - 2
+    (fill_ghosts' values): the interior ones come straight from psi, only the 2·NGHOST at the ends
+    from the ghosts in work (the same numbers as differencing the full ghosted copy, without the copy).
     """
     n = psi.size
-    fill_ghosts(psi, periodic, work)
+    _ghost_ends(psi, periodic, work)
     inv_h = 1.0 / h
-    for k in range(n + 2 * NGHOST - 1):
+    for k in range(n - 1):
+        diff[k + NGHOST] = (psi[k + 1] - psi[k]) * inv_h
+    for k in range(NGHOST):
         diff[k] = (work[k + 1] - work[k]) * inv_h
+        diff[n + NGHOST - 1 + k] = (work[n + NGHOST + k] - work[n + NGHOST - 1 + k]) * inv_h
     # diff[k] is the slope between work nodes k and k+1; node j sits at work index j+3.
     # window k = diff[k..k+4]: weno5 forward → backward slope of node k, reversed → forward slope of k-1
     if scheme == WENO5:
         for k in range(n + 1):
-            pm[k], pp[k] = weno5_pair(diff[k], diff[k + 1], diff[k + 2], diff[k + 3], diff[k + 4])
+            pm[k], pp[k] = weno5_pair_split(diff[k], diff[k + 1], diff[k + 2], diff[k + 3], diff[k + 4])
     else:
         for k in range(n + 1):
             pm[k] = diff[k + 2]
