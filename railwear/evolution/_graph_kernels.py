@@ -108,6 +108,69 @@ def _node_hamiltonian(psi, speed, kappa, use_metric, scheme, pm, pp, out):
             out[j] = f * math.sqrt(1.0 + p * p)
 
 
+@numba.njit(cache=True, fastmath=True, error_model="numpy")
+def _godunov_node(f, jac, pm, pp):
+    """Godunov's Ĥ = F·sqrt(J² + p²)/J of one node (the expression of _node_hamiltonian's metric loop)."""
+    p = godunov_slope_1d(f, pm, pp)
+    return f * math.sqrt(jac * jac + p * p) / jac
+
+
+@numba.njit(cache=True, fastmath=True, error_model="numpy")
+def _godunov_node_flat(f, pm, pp):
+    """Godunov's Ĥ = F·sqrt(1 + p²) of one node (the expression of _node_hamiltonian without the metric)."""
+    p = godunov_slope_1d(f, pm, pp)
+    return f * math.sqrt(1.0 + p * p)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _rk3_stage(stage, src, psi, speed, kappa, use_metric, weights, dt, pm, pp, h0, h1, s1, s2):
+    """Ĥ of src (Godunov, from the WENO5 slopes pm, pp) and the SSP-RK3 update of one stage in one pass.
+
+    stage 1 (src = psi): h0 = Ĥ, s1 = psi - dt·h0; stage 2 (src = s1): h1 = Ĥ,
+    s2 = 0.75·psi + 0.25·(s1 - dt·h1); stage 3 (src = s2): h0 ← (h0 + h1 + 4·Ĥ)/6, psi ← psi - dt·h0 and
+    s1 ← the area terms w·h0·J̄. The expressions of graph_evolve's separate loops: Ĥ in fastmath helpers
+    (as _node_hamiltonian), the combination in strict IEEE arithmetic (as before), so the results are the
+    same to the bit. Stage 3 reads src = s2 and writes psi, s1, h0 only.
+    """
+    n = psi.size
+    if stage == 1:
+        if use_metric:
+            for j in range(n):
+                hv = _godunov_node(speed[j], 1.0 - kappa[j] * src[j], pm[j], pp[j + 1])
+                h0[j] = hv
+                s1[j] = psi[j] - dt * hv
+        else:
+            for j in range(n):
+                hv = _godunov_node_flat(speed[j], pm[j], pp[j + 1])
+                h0[j] = hv
+                s1[j] = psi[j] - dt * hv
+    elif stage == 2:
+        if use_metric:
+            for j in range(n):
+                hv = _godunov_node(speed[j], 1.0 - kappa[j] * src[j], pm[j], pp[j + 1])
+                h1[j] = hv
+                s2[j] = 0.75 * psi[j] + 0.25 * (s1[j] - dt * hv)
+        else:
+            for j in range(n):
+                hv = _godunov_node_flat(speed[j], pm[j], pp[j + 1])
+                h1[j] = hv
+                s2[j] = 0.75 * psi[j] + 0.25 * (s1[j] - dt * hv)
+    elif use_metric:
+        for j in range(n):
+            hv = _godunov_node(speed[j], 1.0 - kappa[j] * src[j], pm[j], pp[j + 1])
+            heff = (h0[j] + h1[j] + 4.0 * hv) / 6.0
+            old = psi[j]
+            new = old - dt * heff
+            s1[j] = weights[j] * heff * (1.0 - 0.5 * kappa[j] * (old + new))
+            psi[j] = new
+    else:
+        for j in range(n):
+            hv = _godunov_node_flat(speed[j], pm[j], pp[j + 1])
+            heff = (h0[j] + h1[j] + 4.0 * hv) / 6.0
+            s1[j] = weights[j] * heff
+            psi[j] = psi[j] - dt * heff
+
+
 @numba.njit(cache=True, error_model="numpy")
 def _max_rate(psi, speed, kappa, use_metric):
     """max_j |F_j|/J_j (J ≡ 1 without the metric), in four independent lanes (max is exact in any order)."""
@@ -192,8 +255,6 @@ def graph_evolve(psi, speed, kappa, use_metric, weights, h, t0, t_end, cfl, sche
         if jmin <= J_MIN:
             info[3] = 1.0
             break
-        one_sided_slopes(psi, h, scheme, periodic, work, diff, pm, pp)
-        _node_hamiltonian(psi, speed, kappa, use_metric, scheme, pm, pp, h0)
         amax = _max_rate(psi, speed, kappa, use_metric) if use_metric else amax_frozen
         if amax <= 0.0:
             t = t_end
@@ -203,25 +264,26 @@ def graph_evolve(psi, speed, kappa, use_metric, weights, h, t0, t_end, cfl, sche
         if last:
             dt = t_end - t
         if scheme == WENO5:
-            for j in range(n):
-                s1[j] = psi[j] - dt * h0[j]
+            # each stage: slopes, then Ĥ and the stage's update in one pass (the last one moves psi and
+            # puts the area terms into s1)
+            one_sided_slopes(psi, h, scheme, periodic, work, diff, pm, pp)
+            _rk3_stage(1, psi, psi, speed, kappa, use_metric, weights, dt, pm, pp, h0, h1, s1, s2)
             one_sided_slopes(s1, h, scheme, periodic, work, diff, pm, pp)
-            _node_hamiltonian(s1, speed, kappa, use_metric, scheme, pm, pp, h1)
-            for j in range(n):
-                s2[j] = 0.75 * psi[j] + 0.25 * (s1[j] - dt * h1[j])
+            _rk3_stage(2, s1, psi, speed, kappa, use_metric, weights, dt, pm, pp, h0, h1, s1, s2)
             one_sided_slopes(s2, h, scheme, periodic, work, diff, pm, pp)
-            _node_hamiltonian(s2, speed, kappa, use_metric, scheme, pm, pp, h2)
+            _rk3_stage(3, s2, psi, speed, kappa, use_metric, weights, dt, pm, pp, h0, h1, s1, s2)
+        else:
+            one_sided_slopes(psi, h, scheme, periodic, work, diff, pm, pp)
+            _node_hamiltonian(psi, speed, kappa, use_metric, scheme, pm, pp, h0)
+            # the update vectorises; the area terms go to s1 and are summed in four lanes
             for j in range(n):
-                h0[j] = (h0[j] + h1[j] + 4.0 * h2[j]) / 6.0
-        # the update vectorises; the area terms go to s1 (free now) and are summed in four lanes
-        for j in range(n):
-            old = psi[j]
-            new = old - dt * h0[j]
-            jbar = 1.0
-            if use_metric:
-                jbar = 1.0 - 0.5 * kappa[j] * (old + new)
-            s1[j] = weights[j] * h0[j] * jbar
-            psi[j] = new
+                old = psi[j]
+                new = old - dt * h0[j]
+                jbar = 1.0
+                if use_metric:
+                    jbar = 1.0 - 0.5 * kappa[j] * (old + new)
+                s1[j] = weights[j] * h0[j] * jbar
+                psi[j] = new
         acc = -_sum4(s1)
         removed += dt * acc
         t = t_end if last else t + dt
