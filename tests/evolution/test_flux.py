@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from railwear.evolution._flux import godunov_slope_1d, weno5, weno5_pair
+from railwear.evolution._flux import godunov_slope_1d, weno5, weno5_pair, weno5_pair_split
 
 
 def _cubic(x):
@@ -40,6 +40,34 @@ def test_weno5_pair_equals_two_single_evaluations():
         assert np.isfinite(fwd) and np.isfinite(rev)
         assert abs(fwd - weno5(*v)) <= tol
         assert abs(rev - weno5(*v[::-1])) <= tol
+
+
+def test_weno5_pair_split_equals_weno5_pair_to_round_off():
+    # the split form (graph kernel) is weno5_pair rearranged: equal in exact arithmetic, so the two agree
+    # to round-off on any window, flat, tiny, large, kinked; a wrong coefficient moves them apart by O(1)
+    rng = np.random.default_rng(11)
+    windows = rng.normal(size=(400, 5)) * rng.choice([1e-30, 1e-9, 1.0, 1e4], size=(400, 1))
+    windows[:3] = 0.0
+    windows[3:50, 2:] += 5.0 * rng.choice([-1.0, 1.0], size=(47, 1))  # a jump inside the window
+    for v in windows:
+        fwd, rev = weno5_pair_split(*v)
+        ref_fwd, ref_rev = weno5_pair(*v)
+        tol = 1e-13 * np.abs(v).max()
+        assert np.isfinite(fwd) and np.isfinite(rev)
+        assert abs(fwd - ref_fwd) <= tol
+        assert abs(rev - ref_rev) <= tol
+
+
+def test_weno5_pair_split_exact_for_a_cubic_and_eno_at_a_kink():
+    # the cubic: every candidate stencil is exact, so is the split form (as test_weno5_is_exact_for_a_cubic)
+    h, x0 = 0.1, 0.37
+    d = np.diff(_cubic(x0 + np.arange(-3, 4) * h)) / h
+    exact = 3 * 0.7 * x0**2 - 2.0 * x0 + 2.0
+    assert weno5_pair_split(*d[0:5])[0] == pytest.approx(exact, rel=1e-13)
+    assert weno5_pair_split(*d[1:6])[1] == pytest.approx(exact, rel=1e-13)
+    # a jump in the last difference: the backward slope keeps the smooth value 1 (weight O(ε²))
+    assert weno5_pair_split(1.0, 1.0, 1.0, 1.0, -1.0)[0] == pytest.approx(1.0, abs=1e-12)
+    assert weno5_pair_split(-1.0, 1.0, 1.0, 1.0, 1.0)[1] == pytest.approx(1.0, abs=1e-12)
 
 
 @pytest.mark.parametrize(
