@@ -21,7 +21,7 @@ from railwear import _cache_guard, _numba_setup
 
 PACKAGE = Path(railwear.__file__).resolve().parent
 
-# one WENO5 slope from the graph kernels, which inline weno5_pair from evolution/_flux.py
+# one WENO5 slope from the graph kernels, which inline weno5_pair_split (and its weights) from evolution/_flux.py
 PROBE = r"""
 import json, sys
 import numpy as np

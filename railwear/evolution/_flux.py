@@ -24,8 +24,8 @@ _W3 = 0.3
 _EPS_REL = 1e-6
 _EPS_ABS = 1e-40  # floor for flat data; keeps Π(s_k+ε)² > 0 in float64 (1e-160)
 # The same linear weights divided by _W1 (weno5_pair_split: only their ratios enter the combination).
-_R2 = 6.0
-_R3 = 3.0
+_R2 = _W2 / _W1
+_R3 = _W3 / _W1
 
 
 @numba.njit(cache=True, inline="always", fastmath=True, error_model="numpy")
