@@ -65,11 +65,18 @@ def one_sided_slopes(psi, h, scheme, periodic, work, diff, pm, pp):
     (fill_ghosts' values): the interior ones come straight from psi, only the 2·NGHOST at the ends
     from the ghosts in work (the same numbers as differencing the full ghosted copy, without the copy).
     """
+    inv_h = 1.0 / h
+    for k in range(psi.size - 1):
+        diff[k + NGHOST] = (psi[k + 1] - psi[k]) * inv_h
+    _slopes_given_interior(psi, inv_h, scheme, periodic, work, diff, pm, pp)
+
+
+@numba.njit(cache=True, fastmath=True, error_model="numpy")
+def _slopes_given_interior(psi, inv_h, scheme, periodic, work, diff, pm, pp):
+    """one_sided_slopes after its interior differences diff[3..n+1] (already in diff): the 2·NGHOST end
+    differences from the ghosts, then the slopes."""
     n = psi.size
     _ghost_ends(psi, periodic, work)
-    inv_h = 1.0 / h
-    for k in range(n - 1):
-        diff[k + NGHOST] = (psi[k + 1] - psi[k]) * inv_h
     for k in range(NGHOST):
         diff[k] = (work[k + 1] - work[k]) * inv_h
         diff[n + NGHOST - 1 + k] = (work[n + NGHOST + k] - work[n + NGHOST - 1 + k]) * inv_h
@@ -123,39 +130,64 @@ def _godunov_node_flat(f, pm, pp):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _rk3_stage(stage, src, psi, speed, kappa, use_metric, weights, dt, pm, pp, h0, h1, s1, s2):
+def _rk3_stage(stage, src, psi, speed, kappa, use_metric, weights, dt, inv_h, pm, pp, diff, h0, h1, s1, s2):
     """Ĥ of src (Godunov, from the WENO5 slopes pm, pp) and the SSP-RK3 update of one stage in one pass.
 
     stage 1 (src = psi): h0 = Ĥ, s1 = psi - dt·h0; stage 2 (src = s1): h1 = Ĥ,
-    s2 = 0.75·psi + 0.25·(s1 - dt·h1); stage 3 (src = s2): h0 ← (h0 + h1 + 4·Ĥ)/6, psi ← psi - dt·h0 and
-    s1 ← the area terms w·h0·J̄. The expressions of graph_evolve's separate loops: Ĥ in fastmath helpers
-    (as _node_hamiltonian), the combination in strict IEEE arithmetic (as before), so the results are the
-    same to the bit. Stage 3 reads src = s2 and writes psi, s1, h0 only.
+    s2 = 0.75·psi + 0.25·(s1 - dt·h1); stage 3 (src = s2): psi ← psi - dt·(h0 + h1 + 4·Ĥ)/6 and
+    s1 ← the area terms w·(h0 + h1 + 4·Ĥ)/6·J̄. The expressions of graph_evolve's separate loops: Ĥ in
+    fastmath helpers (as _node_hamiltonian), the combination in strict IEEE arithmetic (as before), so the
+    results are the same to the bit. The same pass writes the interior differences diff[3..n+1] of its
+    output (one_sided_slopes' first loop, the previous node carried in a register) for the next stage,
+    or the next step after stage 3. Stage 3 reads src = s2 and writes psi and s1 only.
     """
     n = psi.size
     if stage == 1:
+        hv = _godunov_node(speed[0], 1.0 - kappa[0] * src[0], pm[0], pp[1]) if use_metric else \
+            _godunov_node_flat(speed[0], pm[0], pp[1])
+        h0[0] = hv
+        prev = psi[0] - dt * hv
+        s1[0] = prev
         if use_metric:
-            for j in range(n):
+            for j in range(1, n):
                 hv = _godunov_node(speed[j], 1.0 - kappa[j] * src[j], pm[j], pp[j + 1])
                 h0[j] = hv
-                s1[j] = psi[j] - dt * hv
+                cur = psi[j] - dt * hv
+                s1[j] = cur
+                diff[j + 2] = (cur - prev) * inv_h
+                prev = cur
         else:
-            for j in range(n):
+            for j in range(1, n):
                 hv = _godunov_node_flat(speed[j], pm[j], pp[j + 1])
                 h0[j] = hv
-                s1[j] = psi[j] - dt * hv
+                cur = psi[j] - dt * hv
+                s1[j] = cur
+                diff[j + 2] = (cur - prev) * inv_h
+                prev = cur
     elif stage == 2:
+        hv = _godunov_node(speed[0], 1.0 - kappa[0] * src[0], pm[0], pp[1]) if use_metric else \
+            _godunov_node_flat(speed[0], pm[0], pp[1])
+        h1[0] = hv
+        prev = 0.75 * psi[0] + 0.25 * (s1[0] - dt * hv)
+        s2[0] = prev
         if use_metric:
-            for j in range(n):
+            for j in range(1, n):
                 hv = _godunov_node(speed[j], 1.0 - kappa[j] * src[j], pm[j], pp[j + 1])
                 h1[j] = hv
-                s2[j] = 0.75 * psi[j] + 0.25 * (s1[j] - dt * hv)
+                cur = 0.75 * psi[j] + 0.25 * (s1[j] - dt * hv)
+                s2[j] = cur
+                diff[j + 2] = (cur - prev) * inv_h
+                prev = cur
         else:
-            for j in range(n):
+            for j in range(1, n):
                 hv = _godunov_node_flat(speed[j], pm[j], pp[j + 1])
                 h1[j] = hv
-                s2[j] = 0.75 * psi[j] + 0.25 * (s1[j] - dt * hv)
+                cur = 0.75 * psi[j] + 0.25 * (s1[j] - dt * hv)
+                s2[j] = cur
+                diff[j + 2] = (cur - prev) * inv_h
+                prev = cur
     elif use_metric:
+        prev = 0.0
         for j in range(n):
             hv = _godunov_node(speed[j], 1.0 - kappa[j] * src[j], pm[j], pp[j + 1])
             heff = (h0[j] + h1[j] + 4.0 * hv) / 6.0
@@ -163,12 +195,20 @@ def _rk3_stage(stage, src, psi, speed, kappa, use_metric, weights, dt, pm, pp, h
             new = old - dt * heff
             s1[j] = weights[j] * heff * (1.0 - 0.5 * kappa[j] * (old + new))
             psi[j] = new
+            if j > 0:
+                diff[j + 2] = (new - prev) * inv_h
+            prev = new
     else:
+        prev = 0.0
         for j in range(n):
             hv = _godunov_node_flat(speed[j], pm[j], pp[j + 1])
             heff = (h0[j] + h1[j] + 4.0 * hv) / 6.0
             s1[j] = weights[j] * heff
-            psi[j] = psi[j] - dt * heff
+            new = psi[j] - dt * heff
+            psi[j] = new
+            if j > 0:
+                diff[j + 2] = (new - prev) * inv_h
+            prev = new
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -250,6 +290,8 @@ def graph_evolve(psi, speed, kappa, use_metric, weights, h, t0, t_end, cfl, sche
     info[3] = 0.0
     # the speed is frozen: without the metric max|F|/J does not change from step to step
     amax_frozen = _max_rate(psi, speed, kappa, use_metric)
+    inv_h = 1.0 / h
+    primed = False
     while t < t_end and steps < max_steps:
         jmin = _min_jacobian(psi, kappa, use_metric)
         if jmin <= J_MIN:
@@ -266,12 +308,16 @@ def graph_evolve(psi, speed, kappa, use_metric, weights, h, t0, t_end, cfl, sche
         if scheme == WENO5:
             # each stage: slopes, then Ĥ and the stage's update in one pass (the last one moves psi and
             # puts the area terms into s1)
-            one_sided_slopes(psi, h, scheme, periodic, work, diff, pm, pp)
-            _rk3_stage(1, psi, psi, speed, kappa, use_metric, weights, dt, pm, pp, h0, h1, s1, s2)
-            one_sided_slopes(s1, h, scheme, periodic, work, diff, pm, pp)
-            _rk3_stage(2, s1, psi, speed, kappa, use_metric, weights, dt, pm, pp, h0, h1, s1, s2)
-            one_sided_slopes(s2, h, scheme, periodic, work, diff, pm, pp)
-            _rk3_stage(3, s2, psi, speed, kappa, use_metric, weights, dt, pm, pp, h0, h1, s1, s2)
+            if not primed:  # psi's interior differences; afterwards each step's last pass leaves them
+                for k in range(n - 1):
+                    diff[k + NGHOST] = (psi[k + 1] - psi[k]) * inv_h
+                primed = True
+            _slopes_given_interior(psi, inv_h, scheme, periodic, work, diff, pm, pp)
+            _rk3_stage(1, psi, psi, speed, kappa, use_metric, weights, dt, inv_h, pm, pp, diff, h0, h1, s1, s2)
+            _slopes_given_interior(s1, inv_h, scheme, periodic, work, diff, pm, pp)
+            _rk3_stage(2, s1, psi, speed, kappa, use_metric, weights, dt, inv_h, pm, pp, diff, h0, h1, s1, s2)
+            _slopes_given_interior(s2, inv_h, scheme, periodic, work, diff, pm, pp)
+            _rk3_stage(3, s2, psi, speed, kappa, use_metric, weights, dt, inv_h, pm, pp, diff, h0, h1, s1, s2)
         else:
             one_sided_slopes(psi, h, scheme, periodic, work, diff, pm, pp)
             _node_hamiltonian(psi, speed, kappa, use_metric, scheme, pm, pp, h0)
