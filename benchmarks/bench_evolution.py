@@ -1,6 +1,8 @@
 """Speed of railwear.evolution against the targets of issue 2 (prints a table; not a test).
 
-Run: ``.venv/bin/python benchmarks/bench_evolution.py`` (prints tables; asserts nothing).
+Run: ``.venv/bin/python benchmarks/bench_evolution.py`` (prints tables; asserts nothing);
+``--baseline COMMIT`` times the graph kernel against that commit's copy instead of the default baseline
+(e.g. ``--baseline main``), ``--graph-only`` skips the level-set and arrival-time rows.
 
 The machine is often shared: every figure is the best of several runs, printed with ``uptime``, as wall
 and as CPU time (process_time, which leaves out waiting for a core). The graph kernel is also timed
@@ -10,6 +12,7 @@ turns, and the ratio new/old is printed with the largest relative difference of 
 
 from __future__ import annotations
 
+import argparse
 import time
 
 import numpy as np
@@ -115,11 +118,17 @@ def bench_arrival(n: int = 1000) -> float:
     return wall
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--baseline", default=_baseline.BASELINE,
+                        help="commit whose graph kernel is timed beside this one (default: before issue 13)")
+    parser.add_argument("--graph-only", action="store_true", help="only the graph rows")
+    args = parser.parse_args(argv)
+    _baseline.BASELINE = args.baseline
     print(_baseline.uptime())
     krows, missing = bench_graph_kernel()
     print("graph kernel (graph_evolve), 2,000 nodes, 400 steps: this version against the baseline "
-          f"{_baseline.BASELINE[:7]} in the same run (best of 9, taking turns)")
+          f"{_baseline.BASELINE[:10]} in the same run (best of 9, taking turns)")
     print(f"{'scheme':<16}{'new wall':>12}{'new CPU':>12}{'old wall':>12}{'old CPU':>12}{'new/old CPU':>13}"
           f"{'target':>9}{'CPU/target':>12}{'max rel diff':>14}")
     for scheme, nw, nc, ow, oc, d in krows:
@@ -138,12 +147,13 @@ def main() -> None:
     rows = []
     for scheme in ("weno5", "godunov", "lax_friedrichs"):
         rows.append(("graph, 2,000 nodes", scheme, bench_graph(scheme), "steps/s", TARGETS.get(("graph", scheme))))
-    for scheme in ("weno5", "godunov"):
-        rows.append(("level set, 512²", scheme, bench_level_set(scheme), "steps/s",
-                     TARGETS.get(("level_set", scheme))))
-    rows.append(("level set, 512², band", "weno5 (10h)", bench_level_set("weno5", steps=40, band_cells=10.0),
-                 "steps/s", TARGETS[("level_set", "weno5")]))
-    rows.append(("arrival time, 1000²", "skfmm", bench_arrival(), "s/solve", None))
+    if not args.graph_only:
+        for scheme in ("weno5", "godunov"):
+            rows.append(("level set, 512²", scheme, bench_level_set(scheme), "steps/s",
+                         TARGETS.get(("level_set", scheme))))
+        rows.append(("level set, 512², band", "weno5 (10h)",
+                     bench_level_set("weno5", steps=40, band_cells=10.0), "steps/s", TARGETS[("level_set", "weno5")]))
+        rows.append(("arrival time, 1000²", "skfmm", bench_arrival(), "s/solve", None))
     print(f"{'case':<22}{'scheme':<16}{'measured':>14}  {'unit':<8}{'target':>10}{'ratio':>8}")
     for case, scheme, value, unit, target in rows:
         t = f"{target:>10.0f}" if target else f"{'-':>10}"
