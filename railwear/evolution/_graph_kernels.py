@@ -16,6 +16,7 @@ NGHOST = 3  # ghost nodes on each side (WENO5 stencil half-width)
 # Smallest metric factor J = 1 - κ_ref·Ψ accepted: near the reference's centre of curvature the offset
 # coordinates degenerate (dt ∝ J → 0); the front must then be re-referenced.
 J_MIN = 1e-3
+_SIXTH = 1.0 / 6.0  # SSP-RK3 (Shu & Osher 1988): Ĥ_eff = (Ĥ⁽⁰⁾ + Ĥ⁽¹⁾ + 4Ĥ⁽²⁾)/6, as a product (no division per node)
 
 
 @numba.njit(cache=True)
@@ -190,7 +191,7 @@ def _rk3_stage(stage, src, psi, speed, kappa, use_metric, weights, dt, inv_h, pm
         prev = 0.0
         for j in range(n):
             hv = _godunov_node(speed[j], 1.0 - kappa[j] * src[j], pm[j], pp[j + 1])
-            heff = (h0[j] + h1[j] + 4.0 * hv) / 6.0
+            heff = (h0[j] + h1[j] + 4.0 * hv) * _SIXTH
             old = psi[j]
             new = old - dt * heff
             s1[j] = weights[j] * heff * (1.0 - 0.5 * kappa[j] * (old + new))
@@ -202,7 +203,7 @@ def _rk3_stage(stage, src, psi, speed, kappa, use_metric, weights, dt, inv_h, pm
         prev = 0.0
         for j in range(n):
             hv = _godunov_node_flat(speed[j], pm[j], pp[j + 1])
-            heff = (h0[j] + h1[j] + 4.0 * hv) / 6.0
+            heff = (h0[j] + h1[j] + 4.0 * hv) * _SIXTH
             s1[j] = weights[j] * heff
             new = psi[j] - dt * heff
             psi[j] = new
