@@ -16,30 +16,15 @@ NGHOST = 3  # ghost nodes on each side (WENO5 stencil half-width)
 # Smallest metric factor J = 1 - κ_ref·Ψ accepted: near the reference's centre of curvature the offset
 # coordinates degenerate (dt ∝ J → 0); the front must then be re-referenced.
 J_MIN = 1e-3
-_SIXTH = 1.0 / 6.0  # SSP-RK3 (Shu & Osher 1988): Ĥ_eff = (Ĥ⁽⁰⁾ + Ĥ⁽¹⁾ + 4Ĥ⁽²⁾)/6, as a product (no division per node)
-
-
-@numba.njit(cache=True)
-def fill_ghosts(psi, periodic, work):
-    """Copy psi into work[3:-3] and fill 3 ghost nodes per side (periodic or linear extrapolation)."""
-    n = psi.size
-    for j in range(n):
-        work[j + NGHOST] = psi[j]
-    if periodic:
-        for k in range(NGHOST):
-            work[k] = psi[n - NGHOST + k]
-            work[n + NGHOST + k] = psi[k]
-    else:
-        dl = psi[1] - psi[0]
-        dr = psi[n - 1] - psi[n - 2]
-        for k in range(1, NGHOST + 1):
-            work[NGHOST - k] = psi[0] - k * dl
-            work[n + NGHOST - 1 + k] = psi[n - 1] + k * dr
+# SSP-RK3 (Shu & Osher 1988): Ĥ_eff = (Ĥ⁽⁰⁾ + Ĥ⁽¹⁾ + 4Ĥ⁽²⁾)/6, taken as a product (no division per node)
+_SIXTH = 1.0 / 6.0
 
 
 @numba.njit(cache=True)
 def _ghost_ends(psi, periodic, work):
-    """fill_ghosts on the 2·NGHOST first and last entries of work only (the ghosts and their neighbours)."""
+    """The 2·NGHOST first and last entries of the ghosted copy work (n+6,) of psi: NGHOST ghost nodes per
+    side (periodic, or linear extrapolation of the end slope) and the NGHOST end nodes next to them; the
+    interior of work is not written (one_sided_slopes takes the interior differences from psi)."""
     n = psi.size
     for k in range(NGHOST):
         work[NGHOST + k] = psi[k]
@@ -62,9 +47,9 @@ def one_sided_slopes(psi, h, scheme, periodic, work, diff, pm, pp):
 
     work (n+6,), diff (n+5,) scratch; pm, pp (n+1,) out: pm[j] and pp[j+1] are node j's slopes (the
     forward slope of node j and the backward one of node j+1 share a 5-difference window). Loops are
-    branch-free so that LLVM vectorises. diff[k] is the slope between the ghosted nodes k - 3 and k - 2
-    (fill_ghosts' values): the interior ones come straight from psi, only the 2·NGHOST at the ends
-    from the ghosts in work (the same numbers as differencing the full ghosted copy, without the copy).
+    branch-free so that LLVM vectorises. diff[k] is the slope between the ghosted nodes k - 3 and k - 2:
+    the interior ones come straight from psi, only the 2·NGHOST at the ends from the ghosts in work
+    (_ghost_ends; the same numbers as differencing a full ghosted copy, without the copy).
     """
     inv_h = 1.0 / h
     for k in range(psi.size - 1):
@@ -136,9 +121,9 @@ def _rk3_stage(stage, src, psi, speed, kappa, use_metric, weights, dt, inv_h, pm
 
     stage 1 (src = psi): h0 = Ĥ, s1 = psi - dt·h0; stage 2 (src = s1): h1 = Ĥ,
     s2 = 0.75·psi + 0.25·(s1 - dt·h1); stage 3 (src = s2): psi ← psi - dt·(h0 + h1 + 4·Ĥ)/6 and
-    s1 ← the area terms w·(h0 + h1 + 4·Ĥ)/6·J̄. The expressions of graph_evolve's separate loops: Ĥ in
-    fastmath helpers (as _node_hamiltonian), the combination in strict IEEE arithmetic (as before), so the
-    results are the same to the bit. The same pass writes the interior differences diff[3..n+1] of its
+    s1 ← the area terms w·(h0 + h1 + 4·Ĥ)/6·J̄. The expressions of the separate loops this replaces: Ĥ in
+    fastmath helpers (as _node_hamiltonian), the combination in strict IEEE arithmetic (/6 as the product
+    _SIXTH: round-off). The same pass writes the interior differences diff[3..n+1] of its
     output (one_sided_slopes' first loop, the previous node carried in a register) for the next stage,
     or the next step after stage 3. Stage 3 reads src = s2 and writes psi and s1 only.
     """
