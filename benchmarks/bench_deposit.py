@@ -1,6 +1,8 @@
 """Cost of one patch's deposit parts in jitted loops (CPU µs per call): the line-energy deposit onto the wheel
-nodes for three node counts, the rail-side deposit (energy + wear onto 1,179 nodes), the energy law over the
-16×16 FASTSIM cells, and FASTSIM 16×16 itself for scale (railwear/dynamics/_deposit.py, _wear_cells.py).
+nodes for three node counts, the wheel's line energy and line wear as the force kernel books them (one walk,
+``deposit_line_pair``, for either side sign) beside the two single deposits they replace, the rail-side deposit
+(energy + wear onto 1,179 nodes, one walk), the energy law over the 16×16 FASTSIM cells, and FASTSIM 16×16 itself
+for scale (railwear/dynamics/_deposit.py, _wear_cells.py).
 Synthetic patch: a = 6 mm, b = 5 mm, 16 strips, uniform nodes; the least of 5 timings of 20,000 calls.
 Record `uptime` with the figures (docs/performance.md).
 
@@ -16,7 +18,7 @@ import numba
 import numpy as np
 
 from railwear.contact._kernels import fastsim_kernel, flexibility_kernel
-from railwear.dynamics._deposit import deposit_line_energy, deposit_rail_patch
+from railwear.dynamics._deposit import deposit_line_energy, deposit_line_pair, deposit_rail_patch
 from railwear.dynamics._wear_cells import LAW_ENERGY, patch_wear
 
 A, B = 6e-3, 5e-3  # semi-axes of the synthetic patch [m]
@@ -34,6 +36,20 @@ WEAR = (LAW_ENERGY, 1.8e-13, 0.0, 1.0, 7800.0, 2.75e9, 0.0, 0.0, 0.0, 0.0)  # th
 def _loop_wheel(n, s_nodes, s_c, b, nyc, strip, power, dep):
     for k in range(n):
         deposit_line_energy(s_nodes, s_c + 1e-7 * (k % 7), 1.0, b, nyc, strip, power, 1e-4, dep)
+
+
+@numba.njit(cache=True)
+def _loop_wheel_pair(n, s_nodes, s_c, sigma, b, nyc, strip, power, strip_wear, wear_rate, dep, dep_wear):
+    for k in range(n):
+        deposit_line_pair(s_nodes, s_c + 1e-7 * (k % 7), sigma, b, nyc, strip, power, strip_wear, wear_rate, 1e-4,
+                          dep, dep_wear)
+
+
+@numba.njit(cache=True)
+def _loop_wheel_two(n, s_nodes, s_c, sigma, b, nyc, strip, power, strip_wear, wear_rate, dep, dep_wear):
+    for k in range(n):  # the two single deposits the pair replaced (issue 13)
+        deposit_line_energy(s_nodes, s_c + 1e-7 * (k % 7), sigma, b, nyc, strip, power, 1e-4, dep)
+        deposit_line_energy(s_nodes, s_c + 1e-7 * (k % 7), sigma, b, nyc, strip_wear, wear_rate, 1e-4, dep_wear)
 
 
 @numba.njit(cache=True)
@@ -80,6 +96,13 @@ def main() -> None:
         dep = np.zeros(n_nodes)
         us = _per_call(lambda n: _loop_wheel(n, s, 0.07, B, CELLS, strip, 500.0, dep))
         print(f"  wheel line-energy deposit, {n_nodes:5d} nodes over {PROFILE_LENGTH * 1e3:.0f} mm   {us:7.3f}")
+    s = np.linspace(0.0, PROFILE_LENGTH, 1496)
+    dep = np.zeros((2, s.size))
+    for sigma in (1.0, -1.0):
+        for name, loop in (("one walk (pair)", _loop_wheel_pair), ("two single walks", _loop_wheel_two)):
+            us = _per_call(lambda n: loop(n, s, 0.07, sigma, B, CELLS, strip, 500.0, strip * 1e-12, 1e-12, dep[0],
+                                          dep[1]))
+            print(f"  wheel energy + wear, 1496 nodes, sigma {sigma:+.0f}, {name:17s} {us:7.3f}")
     rail = np.zeros((2, RAIL_NODES))
     rail[0] = np.linspace(0.0, 0.12, RAIL_NODES)
     rail[1] = np.linspace(-0.04, 0.04, RAIL_NODES)

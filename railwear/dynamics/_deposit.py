@@ -1,7 +1,8 @@
 """Line-energy deposit of one FASTSIM patch onto the wheel-profile nodes (private; docs/dynamics.md).
 
-Called by ``railwear.dynamics._kernels.wheelset_force_kernel`` (listed in ``_cache_guard.DEPENDENCIES``:
-Numba's cache of the caller does not notice changes here).
+Called by ``railwear.dynamics._kernels.wheelset_force_kernel`` and ``railwear.dynamics._reduced_kernels``
+(listed in ``_cache_guard.DEPENDENCIES``: Numba's cache of the caller does not notice changes here; the
+package-wide key of ``railwear._cache_guard`` covers this private module).
 """
 
 from __future__ import annotations
@@ -95,6 +96,115 @@ def deposit_line_energy(s_nodes, s_c, sigma, b, nyc, strip_power, power, dt, dep
 
 
 @numba.njit(cache=True)
+def deposit_line_pair(s_nodes, s_c, sigma, b, nyc, strip_power, power, strip_wear, wear_rate, dt, dep, dep_wear):
+    """Book one patch's strip energies AND strip wear onto the same arc-length nodes in one walk.
+
+    The same remap as :func:`deposit_line_energy` for both quantities, bit for bit: booked into ``dep``
+    what ``deposit_line_energy(..., strip_power, power, dt, dep)`` books, and into ``dep_wear`` what
+    ``deposit_line_energy(..., strip_wear, wear_rate, dt, dep_wear)`` books when wear_rate > 0 (nothing
+    otherwise), with the same operations in the same order for every node (tests/dynamics/test_deposit_pair.py).
+    Both quantities cover the same strips on the same nodes, so the interval search, the strips' edges and
+    the hat-function weights of each node interval are computed once and applied to both (issue 13: the
+    two walks were half of a patch's deposit cost). A strip is skipped when both its energy and its wear
+    are zero; where only one is, the other adds exact zeros (the sums are unchanged).
+
+    Parameters
+    ----------
+    s_nodes, s_c, sigma, b, nyc, strip_power, power, dt : as :func:`deposit_line_energy`.
+    strip_wear : (nyc,) the wear law's strip rates [m²/s]; wear_rate : their patch total [m³/s] (≤ 0: no
+        wear booked, ``dep_wear`` keeps its values).
+    dep : (n,) in/out, energy booked onto the nodes [J]. dep_wear : (n,) in/out, wear volume [m³] (or the
+        wheel's wear volume per unit circumference, as the caller's). ``dep`` and ``dep_wear`` must be
+        different arrays.
+    """
+    n = s_nodes.shape[0]
+    dy = 2.0 * b / nyc
+    total = 0.0
+    for j in range(nyc):
+        total += strip_power[j] * dy
+    book_e = not (total <= 0.0 or power <= 0.0)  # NaN totals book (NaN), as deposit_line_energy
+    scale = power / total if book_e else 0.0
+    book_w = False
+    scale_w = 0.0
+    if wear_rate > 0.0:
+        total_w = 0.0
+        for j in range(nyc):
+            total_w += strip_wear[j] * dy
+        if not total_w <= 0.0:
+            book_w = True
+            scale_w = wear_rate / total_w
+    if not (book_e or book_w):
+        return
+    s_first = s_nodes[0]
+    s_last = s_nodes[n - 1]
+    i0 = -1  # the interval of the previous strip's lo (-1: none yet), as deposit_line_energy
+    for j in range(nyc):
+        e = strip_power[j] * scale * dy * dt if book_e else 0.0
+        e_w = strip_wear[j] * scale_w * dy * dt if book_w else 0.0
+        if e == 0.0 and e_w == 0.0:
+            continue
+        centre = s_c + sigma * (-b + (j + 0.5) * dy)
+        lo = centre - 0.5 * dy
+        hi = centre + 0.5 * dy
+        rho = e / dy  # per unit arc length [J/m]
+        rho_w = e_w / dy
+        if lo < s_first:
+            part = min(hi, s_first) - lo
+            dep[0] += rho * part
+            dep_wear[0] += rho_w * part
+            lo = s_first
+        if hi > s_last:
+            part = hi - max(lo, s_last)
+            dep[n - 1] += rho * part
+            dep_wear[n - 1] += rho_w * part
+            hi = s_last
+        if hi <= lo:
+            continue
+        if i0 < 0:  # the interval containing lo, as deposit_line_energy (bisection, then a walk)
+            i0 = 0
+            i1 = n - 1
+            while i1 - i0 > 1:
+                mid = (i0 + i1) // 2
+                if s_nodes[mid] <= lo:
+                    i0 = mid
+                else:
+                    i1 = mid
+        else:
+            while i0 > 0 and s_nodes[i0] > lo:
+                i0 -= 1
+            while i0 < n - 2 and s_nodes[i0 + 1] <= lo:
+                i0 += 1
+        # the walk keeps the running values of node i in registers (c, c_w): node i gets its w_hi share
+        # from interval i-1, then its w_lo share from interval i, the order of deposit_line_energy's two
+        # read-modify-writes, so every node's sum is the same floating-point sum
+        i = i0
+        c = dep[i]
+        c_w = dep_wear[i]
+        while i < n - 1 and s_nodes[i] < hi:
+            sa = s_nodes[i]
+            sb = s_nodes[i + 1]
+            nxt = dep[i + 1]
+            nxt_w = dep_wear[i + 1]
+            left = max(lo, sa)
+            right = min(hi, sb)
+            if right > left:
+                h = sb - sa
+                w_hi = ((right - sa) ** 2 - (left - sa) ** 2) / (2.0 * h)
+                w_lo = (right - left) - w_hi
+                c += rho * w_lo
+                c_w += rho_w * w_lo
+                nxt += rho * w_hi
+                nxt_w += rho_w * w_hi
+            dep[i] = c
+            dep_wear[i] = c_w
+            c = nxt
+            c_w = nxt_w
+            i += 1
+        dep[i] = c
+        dep_wear[i] = c_w
+
+
+@numba.njit(cache=True)
 def rail_arc_length(rail_s, rail_y, y_r):
     """Arc length [m] of the rail-frame lateral coordinate y_r on a graph rail profile (nodes rail_s with
     lateral coordinates rail_y, both increasing: a rail profile's arc length grows with y_r outwards,
@@ -124,7 +234,8 @@ def deposit_rail_patch(rail_nodes, rail_dep, y_r, sigma, b, nyc, strip_power, po
     patch, both surfaces), so the rail gets the same strip energies as the wheel: strip j sits at rail arc
     length s_r + σ·y_j, s_r the arc length of the table's RAIL_Y (the tangent t2 is common to both
     surfaces, and both profiles' arc lengths grow outwards), with the same hat-function remap as the
-    wheel (:func:`deposit_line_energy`), hence Σ rail deposit = Σ wheel deposit to round-off.
+    wheel (:func:`deposit_line_energy`), hence Σ rail deposit = Σ wheel deposit to round-off. Energy and
+    wear are booked in one walk (:func:`deposit_line_pair`).
 
     Parameters
     ----------
@@ -139,6 +250,6 @@ def deposit_rail_patch(rail_nodes, rail_dep, y_r, sigma, b, nyc, strip_power, po
     if rail_nodes.shape[1] < 2:
         return
     s_r = rail_arc_length(rail_nodes[0], rail_nodes[1], y_r)
-    deposit_line_energy(rail_nodes[0], s_r, sigma, b, nyc, strip_power, power, dt, rail_dep[0])
-    if wear_rate > 0.0:
-        deposit_line_energy(rail_nodes[0], s_r, sigma, b, nyc, strip_wear, wear_rate, dt, rail_dep[1])
+    # energy and wear in one walk (bit for bit the two deposit_line_energy calls of before, issue 13)
+    deposit_line_pair(rail_nodes[0], s_r, sigma, b, nyc, strip_power, power, strip_wear, wear_rate, dt, rail_dep[0],
+                      rail_dep[1])

@@ -24,7 +24,8 @@ from railwear.contact._kernels import (
 )
 from railwear.geometry._kernels import lookup_contact_curving, lookup_contact_state
 
-from ._deposit import deposit_line_energy as _deposit
+from ._deposit import deposit_line_energy as _deposit  # noqa: F401  (the single deposit: tests, callers)
+from ._deposit import deposit_line_pair as _deposit_pair
 from ._friction import patch_friction
 from ._deposit import deposit_rail_patch as _deposit_rail
 from . import _surface as _sf
@@ -495,8 +496,6 @@ def wheelset_force_kernel(q, qd, t, ledger, params, y_start, y_step, roll_tab, e
                 out[O_A] = a
                 out[O_B] = b
                 if dt_deposit > 0.0:
-                    _deposit(node_s[side], pat[WHEEL_S], sigma, b, nyc, strip_power, fs[3],
-                             dt_deposit, deposit[side])
                     wear_rate = patch_wear(int(params[P_WEAR_LAW]), wear_factor * params[P_WEAR_BETA],
                                            params[P_WEAR_SEVERE_PD],
                                            params[P_WEAR_SEVERE_FACTOR], params[P_WEAR_DENSITY],
@@ -504,10 +503,12 @@ def wheelset_force_kernel(q, qd, t, ledger, params, y_start, y_step, roll_tab, e
                                            wear_factor * params[P_WEAR_KB], wear_factor * params[P_WEAR_KC],
                                            wear_factor * params[P_WEAR_KD], a, b, n_tot,
                                            mu, bound, V, nx, nyc, px, py, pd, strip_wear)
+                    # line energy and line wear onto the wheel nodes in one walk (issue 13; bit for bit the
+                    # two deposit_line_energy calls of before). The wear strips' sum is the patch total, so
+                    # the wear's scale is exactly 1
+                    _deposit_pair(node_s[side], pat[WHEEL_S], sigma, b, nyc, strip_power, fs[3], strip_wear,
+                                  wear_rate, dt_deposit, deposit[side], deposit_wear[side])
                     if wear_rate > 0.0:
-                        # the strips' sum is the patch total, so the deposit's scale is exactly 1
-                        _deposit(node_s[side], pat[WHEEL_S], sigma, b, nyc, strip_wear, wear_rate,
-                                 dt_deposit, deposit_wear[side])
                         p_wear += wear_rate
                     # rail side: the same patch energy and wear onto the rail profile nodes (own helper)
                     _deposit_rail(rail_nodes[side], rail_dep[side], pat[RAIL_Y], sigma, b, nyc, strip_power,

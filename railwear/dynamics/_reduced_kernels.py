@@ -36,7 +36,7 @@ from railwear.contact._kernels import creepage_kernel, fastsim_kernel, flexibili
 from railwear.geometry._kernels import JUMP_WHEEL_Y, lookup_contact
 from railwear.geometry._layout import ANGLE, POS_Y, POS_Z, RAIL_Y, WHEEL_S, WHEEL_Y, X_PER_YAW
 
-from ._deposit import deposit_line_energy as _deposit
+from ._deposit import deposit_line_pair as _deposit_pair
 from ._reduced_static import (NSTAT, S_A, S_B, S_DROLL, S_DU, S_DZ, S_N, S_PEN, S_RESIDUAL, S_ROLL, S_U,  # noqa: F401
                               S_Z, static_loads_kernel)
 from ._kernels import (L_ACTIVE, L_BAD_STAGE, L_CALLS, L_H, L_OUT_OF_TABLE, L_T_STEP, L_V_WEAR, NLEDGER, NPOUT,
@@ -266,16 +266,15 @@ def _fastsim_pass(spin, u1, u2, V, pwork, active, params, nx, nyc, bound, px, py
                 out[O_A] = a
                 out[O_B] = b
                 if dt_deposit > 0.0:
-                    _deposit(node_s[side], pat[WHEEL_S], sigma, b, nyc, strip_power, fs[3], dt_deposit,
-                             deposit[side])
                     wear_rate = patch_wear(int(params[P_WEAR_LAW]), params[P_WEAR_BETA], params[P_WEAR_SEVERE_PD],
                                            params[P_WEAR_SEVERE_FACTOR], params[P_WEAR_DENSITY],
                                            params[P_WEAR_HARDNESS], params[P_WEAR_KA], params[P_WEAR_KB],
                                            params[P_WEAR_KC], params[P_WEAR_KD], a, b, n_tot,
                                            params[P_FRICTION], bound, V, nx, nyc, px, py, pd, strip_wear)
+                    # line energy and line wear in one walk (issue 13; bit for bit the two single deposits)
+                    _deposit_pair(node_s[side], pat[WHEEL_S], sigma, b, nyc, strip_power, fs[3], strip_wear,
+                                  wear_rate, dt_deposit, deposit[side], deposit_wear[side])
                     if wear_rate > 0.0:
-                        _deposit(node_s[side], pat[WHEEL_S], sigma, b, nyc, strip_wear, wear_rate, dt_deposit,
-                                 deposit_wear[side])
                         p_wear += wear_rate
     return p_patch, p_wear
 
