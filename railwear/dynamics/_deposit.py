@@ -8,9 +8,12 @@ package-wide key of ``railwear._cache_guard`` covers this private module).
 from __future__ import annotations
 
 import numba
+import numpy as np
+
+ONE = np.uint64(1)  # the walks' unsigned index step
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def deposit_line_energy(s_nodes, s_c, sigma, b, nyc, strip_power, power, dt, dep):
     """Book the strip energies (strip_power·Δy·dt [J]) onto the arc-length nodes.
 
@@ -79,10 +82,16 @@ def deposit_line_energy(s_nodes, s_c, sigma, b, nyc, strip_power, power, dt, dep
                 i0 -= 1
             while i0 < n - 2 and s_nodes[i0 + 1] <= lo:
                 i0 += 1
-        i = i0
-        while i < n - 1 and s_nodes[i] < hi:
+        # the walk over the node intervals under the strip. An unsigned index: Numba compiles no negative-index
+        # wrap-around for it (a signed one costs a test and an add per access and spills registers), and
+        # error_model="numpy" drops the zero-divisor test of h (h > 0 wherever right > left); together ≈ 25 %
+        # of a walk (issue 13), the same operations in the same order
+        i = np.uint64(i0)
+        last = np.uint64(n - 1)
+        while i < last and s_nodes[i] < hi:
+            ip = i + ONE
             sa = s_nodes[i]
-            sb = s_nodes[i + 1]
+            sb = s_nodes[ip]
             left = max(lo, sa)
             right = min(hi, sb)
             if right > left:
@@ -91,11 +100,11 @@ def deposit_line_energy(s_nodes, s_c, sigma, b, nyc, strip_power, power, dt, dep
                 w_hi = ((right - sa) ** 2 - (left - sa) ** 2) / (2.0 * h)
                 w_lo = (right - left) - w_hi
                 dep[i] += rho * w_lo
-                dep[i + 1] += rho * w_hi
-            i += 1
+                dep[ip] += rho * w_hi
+            i = ip
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def deposit_line_pair(s_nodes, s_c, sigma, b, nyc, strip_power, power, strip_wear, wear_rate, dt, dep, dep_wear):
     """Book one patch's strip energies AND strip wear onto the same arc-length nodes in one walk.
 
@@ -174,34 +183,25 @@ def deposit_line_pair(s_nodes, s_c, sigma, b, nyc, strip_power, power, strip_wea
                 i0 -= 1
             while i0 < n - 2 and s_nodes[i0 + 1] <= lo:
                 i0 += 1
-        # the walk keeps the running values of node i in registers (c, c_w): node i gets its w_hi share
-        # from interval i-1, then its w_lo share from interval i, the order of deposit_line_energy's two
-        # read-modify-writes, so every node's sum is the same floating-point sum
-        i = i0
-        c = dep[i]
-        c_w = dep_wear[i]
-        while i < n - 1 and s_nodes[i] < hi:
+        # the walk of deposit_line_energy (same operations, same order), booking both quantities; an
+        # unsigned index (see there)
+        i = np.uint64(i0)
+        last = np.uint64(n - 1)
+        while i < last and s_nodes[i] < hi:
+            ip = i + ONE
             sa = s_nodes[i]
-            sb = s_nodes[i + 1]
-            nxt = dep[i + 1]
-            nxt_w = dep_wear[i + 1]
+            sb = s_nodes[ip]
             left = max(lo, sa)
             right = min(hi, sb)
             if right > left:
                 h = sb - sa
                 w_hi = ((right - sa) ** 2 - (left - sa) ** 2) / (2.0 * h)
                 w_lo = (right - left) - w_hi
-                c += rho * w_lo
-                c_w += rho_w * w_lo
-                nxt += rho * w_hi
-                nxt_w += rho_w * w_hi
-            dep[i] = c
-            dep_wear[i] = c_w
-            c = nxt
-            c_w = nxt_w
-            i += 1
-        dep[i] = c
-        dep_wear[i] = c_w
+                dep[i] += rho * w_lo
+                dep_wear[i] += rho_w * w_lo
+                dep[ip] += rho * w_hi
+                dep_wear[ip] += rho_w * w_hi
+            i = ip
 
 
 @numba.njit(cache=True)
