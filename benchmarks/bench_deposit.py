@@ -17,6 +17,7 @@ import time
 import numba
 import numpy as np
 
+import _timing  # noqa: F401  (drops this script's cached loops compiled against other kernel sources)
 from railwear.contact._kernels import fastsim_kernel, flexibility_kernel
 from railwear.dynamics._deposit import deposit_line_energy, deposit_line_pair, deposit_rail_patch
 from railwear.dynamics._wear_cells import LAW_ENERGY, patch_wear

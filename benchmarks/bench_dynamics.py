@@ -15,6 +15,7 @@ import time
 import numba
 import numpy as np
 
+import _timing  # noqa: F401  (drops this script's cached loops compiled against other kernel sources)
 from railwear.contact._kernels import fastsim_kernel, flexibility_kernel, hertz_from_approach_kernel
 from railwear.dynamics import build_system, simulate
 from railwear.geometry._kernels import lookup_contact
