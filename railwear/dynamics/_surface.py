@@ -158,17 +158,50 @@ def _hat_integral(x, j):
 
 
 @numba.njit(cache=True)
+def booked_node_range(s_nodes, s_lo, s_hi):
+    """Index range (i_lo, i_hi) holding every node that ``deposit_line_energy`` books strips inside
+    [s_lo, s_hi] onto: i_lo the last node at or below s_lo (0 below the first node), i_hi the first node at
+    or above s_hi (n − 1 beyond the last; non-decreasing nodes). A strip [lo, hi] inside books the nodes
+    of its intervals, from the one containing lo to the first node at or above hi, and the end nodes only
+    when it reaches beyond them."""
+    n = s_nodes.shape[0]
+    i_lo = 0
+    if s_lo > s_nodes[0]:
+        i1 = n - 1
+        while i1 - i_lo > 1:
+            mid = (i_lo + i1) // 2
+            if s_nodes[mid] <= s_lo:
+                i_lo = mid
+            else:
+                i1 = mid
+    i_hi = n - 1
+    if s_hi < s_nodes[n - 1]:
+        i0 = 0
+        while i_hi - i0 > 1:
+            mid = (i0 + i_hi) // 2
+            if s_nodes[mid] >= s_hi:
+                i_hi = mid
+            else:
+                i0 = mid
+    return i_lo, i_hi
+
+
+@numba.njit(cache=True)
 def deposit_surface(s_nodes, s_c, sigma, b, nyc, strip_power, power, dt, tau_c, half_tau, line_tmp, dep):
     """Book one patch's strip energies onto the (s, τ) cells of one wheel: the line deposit of
     ``deposit_line_energy`` (the same call as the kernel's line deposit, into ``line_tmp``) times the
     τ weights of a uniform distribution over the patch length τ_c ± half_tau (= a/r) integrated against the
     periodic hat functions of the τ nodes (weights ≥ 0, Σ = 1: Σ_τ dep = the line deposit to round-off).
 
-    dep (n_s, n_τ) in/out [J] (or [m³] for the wear volume)."""
+    dep (n_s, n_τ) in/out [J] (or [m³] for the wear volume). The τ columns take only the nodes the line
+    deposit can have booked (:func:`booked_node_range`; the others hold zeros and added nothing): the
+    same sums as a scan over all n_s nodes per column, ≈ 100 instead of 1,496 nodes (issue 13)."""
     n = s_nodes.shape[0]
     for i in range(n):
         line_tmp[i] = 0.0
     deposit_line_energy(s_nodes, s_c, sigma, b, nyc, strip_power, power, dt, line_tmp)
+    dy = 2.0 * b / nyc
+    i_lo, i_hi = booked_node_range(s_nodes, s_c - b - dy, s_c + b + dy)
     nt = dep.shape[1]
     dtau = TWO_PI / nt
     u = (tau_c - half_tau) / dtau
@@ -184,7 +217,7 @@ def deposit_surface(s_nodes, s_c, sigma, b, nyc, strip_power, power, dt, tau_c, 
         if wj == 0.0:
             continue
         jj = j % nt
-        for i in range(n):
+        for i in range(i_lo, i_hi + 1):
             e = line_tmp[i]
             if e != 0.0:
                 dep[i, jj] += wj * e

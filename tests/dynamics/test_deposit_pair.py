@@ -9,14 +9,21 @@
    the profile keep their first moment Σ s_i E_i = Σ_j E_j s_j (the strips' centres; exact for a uniform
    density integrated against hat functions: Σ_i s_i φ_i(s) = s on [s_0, s_n-1]).
 3. The pure-Python function (what NUMBA_DISABLE_JIT=1 runs) books what the compiled one books.
+4. The wheel surface's (s, τ) deposit (railwear/dynamics/_surface.py), whose τ columns now take only the
+   nodes the line deposit can have booked, books bit for bit what the scan over all nodes booked (the
+   reference: that deposit as it was, kept here).
 """
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 import pytest
 
 from railwear.dynamics._deposit import deposit_line_energy, deposit_line_pair
+from railwear.dynamics._surface import _hat_integral, deposit_surface
 
 DT = 2.5e-4  # time weight [s] (a stage weight b_i h of a 1 ms step)
 
@@ -138,3 +145,48 @@ def test_pair_without_jit_books_what_the_compiled_pair_books():
         deposit_line_pair(s, s_c, sigma, b, nyc, strip, power, wear, wear_rate, DT, a[0], a[1])
         deposit_line_pair.py_func(s, s_c, sigma, b, nyc, strip, power, wear, wear_rate, DT, b_[0], b_[1])
         np.testing.assert_allclose(a, b_, rtol=0, atol=1e-15 * max(np.max(np.abs(a)), 1e-300))
+
+
+@numba.njit
+def _surface_full_scan(s_nodes, s_c, sigma, b, nyc, strip_power, power, dt, tau_c, half_tau, line_tmp, dep):
+    """deposit_surface before issue 13's node range: every τ column scans all nodes."""
+    n = s_nodes.shape[0]
+    for i in range(n):
+        line_tmp[i] = 0.0
+    deposit_line_energy(s_nodes, s_c, sigma, b, nyc, strip_power, power, dt, line_tmp)
+    nt = dep.shape[1]
+    dtau = 2.0 * math.pi / nt
+    u = (tau_c - half_tau) / dtau
+    v = (tau_c + half_tau) / dtau
+    width = v - u
+    for j in range(int(math.floor(u)), int(math.ceil(v)) + 2):
+        if width > 0.0:
+            wj = (_hat_integral(v, j) - _hat_integral(u, j)) / width
+        else:
+            wj = max(0.0, 1.0 - abs(u - j))
+        if wj == 0.0:
+            continue
+        jj = j % nt
+        for i in range(n):
+            e = line_tmp[i]
+            if e != 0.0:
+                dep[i, jj] += wj * e
+
+
+@pytest.mark.parametrize("spacing, repeats", [(1e-4, False), (2e-3, False), (1e-4, True)])
+def test_surface_deposit_books_what_the_full_scan_booked(spacing, repeats):
+    rng = np.random.default_rng(200 + int(spacing * 1e6) + repeats)
+    s = _nodes(rng, 500, spacing, repeats)
+    booked = 0
+    for k in range(200):
+        nyc, strip, wear, b, s_c, sigma, power, wear_rate = _case(rng, s[-1], k)
+        nt = int(rng.integers(8, 65))
+        tau_c, half_tau = rng.uniform(0.0, 2.0 * math.pi), (0.0 if k % 17 == 0 else rng.uniform(1e-3, 0.3))
+        start = rng.uniform(0.0, 1e-3, (s.size, nt))
+        got, ref = start.copy(), start.copy()
+        tmp = np.zeros(s.size)
+        deposit_surface(s, s_c, sigma, b, nyc, strip, power, DT, tau_c, half_tau, tmp, got)
+        _surface_full_scan(s, s_c, sigma, b, nyc, strip, power, DT, tau_c, half_tau, np.zeros(s.size), ref)
+        np.testing.assert_array_equal(got, ref, err_msg=f"case {k}")
+        booked += int(np.any(got != start))
+    assert booked > 150
