@@ -16,6 +16,7 @@ and the result assembly (outside the solve) apart. Figure, target and ratio side
     .venv/bin/python benchmarks/bench_vehicle.py
     .venv/bin/python benchmarks/bench_vehicle.py --recorder-ab 4   # the recorder's two paths alternated
     .venv/bin/python benchmarks/bench_vehicle.py --rule-ab 4       # the step rules alternated (issue 13)
+    .venv/bin/python benchmarks/bench_vehicle.py --kernel-ab 10    # the kernel per call: stage call, recording call
 
 ``--rule-ab N`` alternates the RK44 step rule of railwear/dynamics/stepsize.py: the single safety 0.4 of
 every mode (``safety=0.4``, the rule before 2026-12-17: 0.667 ms, spin limited) against the kind-aware
@@ -239,6 +240,39 @@ def _recorder_ab(models, table, curve, n):
         vsim._Recorder.reevaluate = False
 
 
+def _kernel_ab(m, table, curve, n):
+    """The vehicle kernel alone at the state after a 2 s run ("stages"): the compiled loop at the RK44 stage
+    times with the ledger active (contact, booking and the node deposits of every loaded patch) and a
+    recording call (no ledger, no deposit), alternated ``n`` times in this process, the least CPU of each;
+    their difference is the deposits' share of a stage call (the line energy and line wear onto the wheel
+    and rail nodes, and the wear law over the cells). For comparing trees (docs/performance.md, "The deposit
+    walks"): run this script with ``PYTHONPATH`` at either tree."""
+    res = simulate_vehicle(m, DURATION, table=table, curve=curve)
+    system = build_vehicle(m, duration=DURATION, table=table, curve=curve)  # the run's reach (_measure)
+    q = np.ascontiguousarray(res.final_state.q)
+    qd = np.ascontiguousarray(res.final_state.qd)
+    args = (system.params, system.tables, system.irr, system.profile_s, system.work, system.out)
+    h = res.time_step
+    stage = (0.0, 0.5, 0.5, 1.0)
+    times = np.array([(i // 4 + stage[i % 4]) * h for i in range(REPEAT)])
+    _loop_kernel(times[:8], q, qd, _active(np.zeros(K.NLEDGER), h), *args)
+
+    def recording():
+        for _ in range(REPEAT):
+            VK.vehicle_force_kernel(q, qd, 0.0, system.idle_ledger, *args)
+
+    t_stage, t_record = [], []
+    for _ in range(n):
+        t_stage.append(least_cpu_s(lambda: _loop_kernel(times, q, qd, _active(np.zeros(K.NLEDGER), h), *args), 1)
+                       / REPEAT)
+        t_record.append(least_cpu_s(recording, 1) / REPEAT)
+    loaded = int(np.sum(system.views()[1][..., K.O_N] > 0.0))
+    a, b = min(t_stage) * 1e6, min(t_record) * 1e6
+    print(f"kernel A/B, {n} alternations ({railwear.__file__}): 'stages' kernel call {a:.1f} us (median "
+          f"{np.median(t_stage) * 1e6:.1f}), recording call {b:.1f} us (median {np.median(t_record) * 1e6:.1f}), "
+          f"the deposits' share {a - b:.1f} us; {loaded} loaded patches")
+
+
 def _rule_ab(models, table, curve, n):
     """The two step rules alternated ``n`` times in this process (same process and minute): ``safety=0.4``
     (one safety for every mode, the rule before 2026-12-17) against the default kind-aware rule."""
@@ -278,6 +312,12 @@ def main() -> None:
     if "--recorder-ab" in sys.argv:  # --recorder-ab N: only the recorder's A/B (≈ 4 N × 2.5 s CPU)
         load0 = os.getloadavg()
         _recorder_ab(models, table, curve, int(sys.argv[sys.argv.index("--recorder-ab") + 1]))
+        load = os.getloadavg()
+        print(f"load average {load0[0]:.2f} -> {load[0]:.2f} (record `uptime` with the figures)")
+        return
+    if "--kernel-ab" in sys.argv:  # --kernel-ab N: only the vehicle kernel per call (≈ 6 s + N × 0.6 s CPU)
+        load0 = os.getloadavg()
+        _kernel_ab(models["stages"], table, curve, int(sys.argv[sys.argv.index("--kernel-ab") + 1]))
         load = os.getloadavg()
         print(f"load average {load0[0]:.2f} -> {load[0]:.2f} (record `uptime` with the figures)")
         return
