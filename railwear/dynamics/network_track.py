@@ -85,10 +85,10 @@ def attach_network(system, mbs, n_body: int, network, contact_stiffness_N_per_m:
     nodes = add_network_track(mbs, network, system.params[K.P_WEIGHT], track_state)
     b["track_nodes"] = tuple(nodes)
     b["vertical_track"] = network
-    if system.step.limiting_mode != "user":
-        rates = dict(system.step.rates)
-        rates["vertical track network (largest |eigenvalue|)"] = network_rate(network, 0.5 * system.mass,
-                                                                             contact_stiffness_N_per_m)
-        system.step = choose_time_step(rates, system.output_interval, safety=safety)
+    rates = dict(system.step.rates)  # a user's step keeps its h, and the guard's static check sees the network
+    rates["vertical track network (largest |eigenvalue|)"] = network_rate(network, 0.5 * system.mass,
+                                                                         contact_stiffness_N_per_m)
+    system.step = (choose_time_step(rates, system.output_interval, safety=safety)
+                   if system.step.limiting_mode != "user" else system.step._replace(rates=rates))
     dz = float(network.static_deflection(system.params[K.P_WEIGHT] / 2.0)[0]) if state is None else 0.0
     return [n_body, nodes[0]], dz

@@ -27,7 +27,7 @@ from .inputs import (build_table, check_model, check_table, dual_lengths, profil
 from .irregularity import sample_irregularity
 from .result import EnergyBalance, SimulationError, SimulationResult, fail_non_finite
 from .rk44 import rk44_settings, solve_rk44, step_counts
-from .step_guard import StepRateModel, check_step_growth, step_rate_model
+from .step_guard import StepRateModel, check_step_growth, guarded_message, step_rate_model
 from .stepsize import (DEFAULT_SAFETY, RK4_STABILITY_RADIUS, STEP_COUNT_SLACK, StepChoice, choose_time_step,
                        mode_rates)
 from .system import (GRAVITY, NO_IRREGULARITY, STATE_SPEED_TOLERANCE, TRACK_AHEAD_FACTOR, TRACK_AHEAD_M,
@@ -487,6 +487,8 @@ def simulate_reduced(model, duration, *, solution_file=None, solution_interval=N
         if status == "ok":  # the step guard: did a creep mode meet a rate beyond the step's stability limit?
             check_step_growth(system.step_rates, h, rec.patch[:rec.row], system.t0 + rec.rows[:rec.row, 0],
                               "reduced wheelset", system.step.rates)
+        else:  # the run says what stopped it; a step beyond a static limit is named beside it
+            message = guarded_message(message, system.step.rates, h, "reduced wheelset")
         return _assemble(system, rec, t_end, status, message, energy_window,
                          Path(solution_file) if solution_file is not None else None)
     finally:

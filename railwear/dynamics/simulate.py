@@ -12,7 +12,7 @@ from .inputs import dual_lengths
 from .deposit_spec import ledger_flag
 from .result import EnergyBalance, SimulationError, SimulationResult, fail_non_finite
 from .rk44 import rk44_settings, solve_rk44, step_counts
-from .step_guard import check_step_growth
+from .step_guard import check_step_growth, guarded_message
 from .stepsize import STEP_COUNT_SLACK
 from railwear.geometry.yaw_table import widening_at
 from .system import SimulationState, WheelsetSystem, build_system, describe_state
@@ -462,9 +462,11 @@ def _solve(system: WheelsetSystem, duration: float, solution_file, solution_inte
         rec.sample(t_end, *rec._state())  # the final state
     except FloatingPointError as exc:
         raise _failure(system, exc) from exc
-    if status == "ok":  # the step guard: did a contact mode meet a rate beyond the step's stability limit?
+    if status == "ok":  # the step guard (step_guard.py): a step beyond a mode's stability limit?
         check_step_growth(system.step_rates, h, rec.patch[:rec.row], system.t0 + rec.t[:rec.row], "wheelset",
                           system.step.rates)
+    else:  # the run says what stopped it; a step beyond a static limit is named beside it
+        message = guarded_message(message, system.step.rates, h, "wheelset")
     return _assemble(system, rec, t_end, status, message, energy_window,
                      Path(solution_file) if solution_file is not None else None)
 

@@ -9,13 +9,16 @@ because creep saturation bounds it, the run ends without any failure but with wr
 +50 % peak lateral force; docs/dynamics.md "Solver and step size"). This module checks a finished run.
 
 How. Every overdamped mode of the step rule whose rate depends on the creep coefficients is affine in
-them: the wheelset's creep modes 2 f/(m V) (``stepsize.OVERDAMPED_MODES``, which take the mean of the
-wheelset's two wheels) and the flexible track's lateral creep damper (c + f22/V)/m_rail (one rail, its
-own wheel). :func:`step_rate_model` takes that affine form from the builder's own rate function. At each
-output row the rates are evaluated with the recorded patches' coefficients, and RK4's amplification of a
-real mode, R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 at z = −λh, is applied over the row's steps. The largest
-growth over any stretch of the run (the running log-sum reset at zero: Page's CUSUM, Biometrika 1954) is
-the factor by which a perturbation of that mode grows with the rates frozen at each row.
+them: the wheelset's creep modes 2 f/(m V) and the flexible track's lateral creep damper
+(2c + 2 f22/V)/(2 m_y) of the rail pair under the wheelset. Each acts on the whole wheelset — both wheels'
+creep forces on one body (the wheelset, or its one rail-pair node) — so the rule's per-wheel f stands
+for the mean of the wheelset's two wheels, and so does the guard's. :func:`step_rate_model` takes the
+affine form from the builder's own rate function. At each output row the rates are evaluated with the
+recorded patches' coefficients, and RK4's amplification of a real mode, R(z) = 1 + z + z²/2 + z³/6 + z⁴/24
+at z = −λh, is applied over the row's steps. The largest growth over any stretch of the run (the running
+log-sum reset at zero: Page's CUSUM, Biometrika 1954) is the factor by which a perturbation of that mode
+grows with the rates frozen at each row. The rows are the output rows (every ``output_interval``): a
+spike shorter than a row is missed, one row stands for all its steps — a sampled check.
 
 Two stages, so that a safe run costs almost nothing:
 1. Kalker's linear f11, f22 of each loaded patch (from its recorded semi-axes), times the FASTSIM grid's
@@ -32,10 +35,11 @@ damping part, δ the penetration), the wheelset's mean, and RK4's amplification 
 |R(iy)|² = 1 − y⁶/72 + y⁸/576 at y = ωh (> 1 beyond 2√2; the contact damping, which moves the mode off the
 axis, is left out: the safe side).
 
-A growth above GROWTH_LIMIT stops the run with a SimulationError naming the mode, the wheel, the time and
+A growth above GROWTH_LIMIT stops the run with a SimulationError naming the mode, the wheelset, the time and
 the step; so does, first, a step beyond RK4's limit for any mode of the step rule at the static state (a
-user's step: the Hertz modes can lose contact and fly before a perturbation has grown 10⁶-fold). Only runs
-that would end "ok" are checked (a run that left the contact table says so by its status). The reduced wheelset
+user's step: the Hertz modes can lose contact and fly before a perturbation has grown much). Only runs
+that would end "ok" are checked; a run that left the contact table says so by its status, and its message
+names a step beyond a static limit beside it (:func:`guarded_message`). The reduced wheelset
 model (its creep modes; its Hertz modes are constrained away) is checked as well.
 """
 
@@ -46,16 +50,16 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-from .stepsize import OSCILLATORY, OVERDAMPED, OVERDAMPED_MODES, mode_kind
+from .stepsize import OSCILLATORY, OVERDAMPED, mode_kind
 
 # Factor by which a frozen-coefficient perturbation of a mode may grow over a stretch of the run before the
 # run is stopped. Measured with this module (2.5 s from s = 0, the tangent window of
-# benchmarks/study_step_size.py, and 2 s in the arcs; docs/dynamics.md "Step guard", 2026-12-17): the default
-# steps give 1 (no row beyond the limit); steps the study found accurate 54 (r1200 at 0.4 ms) and 3.0e3 (r600
-# at 0.333 ms); the steps it found wrong 4.4e3 (r1200 at 0.5 ms: +2 % power, +50 % peak lateral force, a
-# transient) and 1.6e86 (r600 at 0.4 ms: +35 % power, unstable throughout). The limit stops a mode that is
-# unstable for a sustained stretch and lets transients of a few rows pass: a backstop, not an accuracy check.
-GROWTH_LIMIT = 1.0e6
+# benchmarks/study_step_size.py; docs/dynamics.md "Step guard", 2026-12-18): the default steps give 1 (no row
+# beyond the limit); the steps that study found accurate 1 (r1200 at 0.4 ms) and 12 (r600 at 0.333 ms); the
+# steps it found wrong 115 (r1200 at 0.5 ms: +2 % power, +50 % peak lateral force, a transient) and 1.6e86
+# (r600 at 0.4 ms: +35 % power, unstable throughout, and beyond the limit at the static patch). 1e3 lies 80×
+# above the accurate ones: a backstop against a mode unstable for a sustained stretch, not an accuracy check.
+GROWTH_LIMIT = 1.0e3
 RK4_REAL_LIMIT = 2.785  # |λh| where RK4's amplification of a real mode reaches 1 (Hairer & Wanner II, IV.2)
 RK4_IMAGINARY_LIMIT = 2.0 * math.sqrt(2.0)  # ωh where it reaches 1 on the imaginary axis (the same figure)
 # the patch on which step_rate_model measures the grid factor: semi-axes [m], normal load [N], creepage [-]
@@ -69,9 +73,9 @@ class StepRateModel(NamedTuple):
     """The rates of a builder's modes that depend on the wheel-rail contact, in the affine forms the guard
     evaluates per output row (module docstring).
 
-    Creep modes (overdamped): λ = base + per_f11·f11 + per_f22·f22 [1/s] with the per-wheel creep
-    coefficients f11, f22 [N]; ``wheelset_mode``: the mode takes the mean of the wheelset's two wheels
-    (else each wheel its own); ``static_f11``/``static_f22`` those of the step rule [N].
+    Creep modes (overdamped): λ = base + per_f11·f11 + per_f22·f22 [1/s] with the creep coefficients f11,
+    f22 [N] per wheel (the mean of the wheelset's two wheels); ``static_f11``/``static_f22`` those of the
+    step rule [N].
     Hertz modes (oscillatory): ω² = hertz_base + hertz_per_k·k [1/s²] with the wheelset's mean per-wheel
     contact stiffness k [N/m]; ``static_k`` the rule's [N/m].
     Contact numbers for FASTSIM's tangent: G [Pa], ν, μ, cells along x / across, bound (0 elliptic, 1
@@ -80,7 +84,6 @@ class StepRateModel(NamedTuple):
     any a/b)."""
 
     names: tuple
-    wheelset_mode: np.ndarray
     base: np.ndarray
     per_f11: np.ndarray
     per_f22: np.ndarray
@@ -102,19 +105,22 @@ class StepRateModel(NamedTuple):
 
 class StepGrowth(NamedTuple):
     """The largest frozen-coefficient growth [-] of a mode over a stretch of a run (1.0: none) and where
-    that stretch ended: ``mode`` (name, "" none), ``wheel`` (2·wheelset + side, side 0 left / 1 right; -1
-    none), ``time`` [s] (absolute; nan none); ``largest_lambda_h``: the largest |λ|h met over the creep
-    and Hertz modes [-]; ``tangent``: whether FASTSIM's tangent stiffness was needed (stage 2)."""
+    that stretch ended: ``mode`` (name, "" none), ``wheelset`` (its index, leading first; -1 none),
+    ``time`` [s] (absolute; nan none); ``largest_lambda_h``: the largest |λ|h met over the creep and Hertz
+    modes [-]; ``tangent``: whether FASTSIM's tangent stiffness was needed (stage 2)."""
 
     growth: float
     mode: str
-    wheel: int
+    wheelset: int
     time: float
     largest_lambda_h: float
     tangent: bool = False
 
 
 NO_GROWTH = StepGrowth(1.0, "", -1, math.nan, 0.0)
+# log of the largest growth reported: exp(700) is near the largest double (a growth beyond it is reported as
+# e^700; any such growth is far beyond GROWTH_LIMIT)
+MAX_LOG_GROWTH = 700.0
 
 
 def step_rate_model(rates_at: Callable[..., dict], f11: float, f22: float, params, k: float, *,
@@ -139,7 +145,7 @@ def step_rate_model(rates_at: Callable[..., dict], f11: float, f22: float, param
     if flange and params[K.P_FLANGE_ANGLE] > 0.0:  # a flange friction state: the stiffer tangent of the two μ
         friction = max(friction, float(params[K.P_FLANGE_FRICTION]))
     model = StepRateModel(
-        names, np.array([n in OVERDAMPED_MODES for n in names], dtype=bool), np.array([r0[n] for n in names]),
+        names, np.array([r0[n] for n in names]),
         np.array([(r1[n] - r0[n]) / f11 for n in names]), np.array([(r2[n] - r0[n]) / f22 for n in names]),
         float(f11), float(f22), hertz, np.array([h0.get(n, 0.0)**2 for n in hertz]),
         np.array([(h1[n]**2 - h0.get(n, 0.0)**2) / k for n in hertz]), float(k),
@@ -220,17 +226,14 @@ def wheel_contact_stiffness(normal, penetration):
 
 
 def _creep_rates(model: StepRateModel, f11, f22):
-    """λ (nt, nw, 2, creep modes) [1/s] from per-wheel coefficients (nt, nw, 2) [N]."""
-    use11 = np.where(model.wheelset_mode, f11.mean(axis=2, keepdims=True)[..., None], f11[..., None])
-    use22 = np.where(model.wheelset_mode, f22.mean(axis=2, keepdims=True)[..., None], f22[..., None])
-    return model.base + model.per_f11 * use11 + model.per_f22 * use22
+    """λ (nt, nw, creep modes) [1/s] from per-wheel coefficients (nt, nw, 2) [N] (the wheelset's mean)."""
+    return (model.base + model.per_f11 * f11.mean(axis=2)[..., None]
+            + model.per_f22 * f22.mean(axis=2)[..., None])
 
 
 def _hertz_rates(model: StepRateModel, k):
-    """ω (nt, nw, 2, Hertz modes) [1/s] from per-wheel stiffnesses (nt, nw, 2) [N/m] (the wheelset's mean,
-    the same on both sides)."""
-    mean = np.repeat(k.mean(axis=2, keepdims=True), 2, axis=2)[..., None]
-    return np.sqrt(np.maximum(model.hertz_base + model.hertz_per_k * mean, 0.0))
+    """ω (nt, nw, Hertz modes) [1/s] from per-wheel stiffnesses (nt, nw, 2) [N/m] (the wheelset's mean)."""
+    return np.sqrt(np.maximum(model.hertz_base + model.hertz_per_k * k.mean(axis=2)[..., None], 0.0))
 
 
 def step_growth(model: StepRateModel, time_step: float, steps_per_row, f11, f22, times, k=None,
@@ -243,12 +246,12 @@ def step_growth(model: StepRateModel, time_step: float, steps_per_row, f11, f22,
     names = model.names + (model.hertz_names if k is not None else ())
     if not names or f11.size == 0:
         return NO_GROWTH
-    x = time_step * _creep_rates(model, f11, f22)  # (nt, nw, 2, modes)
+    x = time_step * _creep_rates(model, f11, f22)  # (nt, nw, modes)
     amp = rk4_real_amplification(x)
     if k is not None and model.hertz_names:
         y = time_step * _hertz_rates(model, np.asarray(k, dtype=float))
-        x, amp = np.concatenate([x, y], axis=3), np.concatenate([amp, rk4_imaginary_amplification(y)], axis=3)
-    log_r = np.asarray(steps_per_row, dtype=float)[:, None, None, None] * np.log(np.maximum(amp, np.finfo(float).tiny))
+        x, amp = np.concatenate([x, y], axis=2), np.concatenate([amp, rk4_imaginary_amplification(y)], axis=2)
+    log_r = np.asarray(steps_per_row, dtype=float)[:, None, None] * np.log(np.maximum(amp, np.finfo(float).tiny))
     running = np.zeros(x.shape[1:])
     best, where = 0.0, None
     for i in range(x.shape[0]):
@@ -258,14 +261,13 @@ def step_growth(model: StepRateModel, time_step: float, steps_per_row, f11, f22,
             best, where = float(running[j]), (i, j)
     if where is None:
         return StepGrowth(1.0, "", -1, math.nan, float(x.max()), tangent)
-    i, (ws, side, mode) = where
-    return StepGrowth(math.exp(min(best, 700.0)), names[mode], int(2 * ws + side), float(times[i]),
-                      float(x.max()), tangent)
+    i, (ws, mode) = where
+    return StepGrowth(math.exp(min(best, MAX_LOG_GROWTH)), names[mode], int(ws), float(times[i]), float(x.max()),
+                      tangent)
 
 
 def growth_message(growth: StepGrowth, time_step: float, model: StepRateModel, what: str) -> str:
     """The SimulationError text of a growth beyond GROWTH_LIMIT (``what``: "wheelset", "vehicle")."""
-    j = growth.wheel
     if growth.mode in model.names:
         i = model.names.index(growth.mode)
         static = model.base[i] + model.per_f11[i] * model.static_f11 + model.per_f22[i] * model.static_f22
@@ -278,8 +280,8 @@ def growth_message(growth: StepGrowth, time_step: float, model: StepRateModel, w
             f"'{growth.mode}' mode as the run met it (|λ|h up to {growth.largest_lambda_h:.3g} over the checked "
             f"modes; RK4's limit for this mode is {limit:.4g}; {time_step * static:.3g} at the static patch): a "
             f"perturbation grew {growth.growth:.3g}-fold (limit {GROWTH_LIMIT:.0e}) up to t = {growth.time:.6g} s "
-            f"on wheelset {j // 2}, {'left' if j % 2 == 0 else 'right'} wheel; its forces and deposits would be "
-            f"wrong without any other failure. Use a smaller step ([simulation].time_step_s; 0 = the automatic one)")
+            f"on wheelset {growth.wheelset}; its forces and deposits would be wrong without any other failure. Use a "
+            f"smaller step ([simulation].time_step_s; 0 = the automatic one)")
 
 
 def static_limit_message(rates: dict, time_step: float, what: str) -> str | None:
@@ -297,6 +299,13 @@ def static_limit_message(rates: dict, time_step: float, what: str) -> str | None
             f"the automatic one)")
 
 
+def guarded_message(message: str, rates: dict, time_step: float, what: str) -> str:
+    """A run's status message with :func:`static_limit_message` appended when the step is beyond a static
+    limit (for a run that ended with another status than "ok": that status says what stopped it)."""
+    note = static_limit_message(rates, time_step, what)
+    return message if note is None else f"{message}; {note}"
+
+
 def check_step_growth(model: StepRateModel | None, time_step: float, patches, times, what: str,
                       static_rates: dict | None = None) -> StepGrowth:
     """Check a finished run (module docstring). ``patches``: the recorded patch outputs (nt, [nw,] 2 sides,
@@ -308,6 +317,8 @@ def check_step_growth(model: StepRateModel | None, time_step: float, patches, ti
     from . import _kernels as K
     from .result import SimulationError
 
+    if not (math.isfinite(time_step) and time_step > 0):
+        raise ValueError(f"time_step: expected > 0 s, got {time_step!r}")
     message = static_limit_message(static_rates or {}, time_step, what)
     if message:
         raise SimulationError(message)
@@ -317,6 +328,9 @@ def check_step_growth(model: StepRateModel | None, time_step: float, patches, ti
     if pat.ndim == 4:  # the single wheelset: one wheelset axis
         pat = pat[:, None]
     t = np.asarray(times, dtype=float)
+    if pat.ndim != 5 or pat.shape[0] != t.shape[0] or pat.shape[-1] != K.NPOUT:
+        raise ValueError(f"patches, times: expected (nt, [nw,] 2, 2, {K.NPOUT}) patch outputs and nt row times, got "
+                         f"{pat.shape} and {t.shape}")
     steps = np.zeros(t.shape[0])  # the first row is the run's start: no step led to it
     steps[1:] = np.maximum(np.round(np.diff(t) / time_step), 0.0)
     f11, f22 = wheel_creep_coefficients(pat[..., K.O_N], pat[..., K.O_A], pat[..., K.O_B], model.shear_modulus,
@@ -325,7 +339,7 @@ def check_step_growth(model: StepRateModel | None, time_step: float, patches, ti
     k = wheel_contact_stiffness(pat[..., K.O_N], pat[..., K.O_PEN])
     x = time_step * _creep_rates(model, f11, f22)
     y = time_step * _hertz_rates(model, k)
-    beyond = (x > RK4_REAL_LIMIT).any(axis=(0, 2, 3))  # (nw,)
+    beyond = (x > RK4_REAL_LIMIT).any(axis=(0, 2))  # (nw,)
     if not beyond.any() and not (y > RK4_IMAGINARY_LIMIT).any():  # |R| <= 1 on every row: nothing can grow
         return StepGrowth(1.0, "", -1, math.nan, float(max(x.max(initial=0.0), y.max(initial=0.0))))
     if beyond.any():  # stage 2: FASTSIM's tangent for the wheelsets whose linear bound crossed the limit

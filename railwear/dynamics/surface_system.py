@@ -302,10 +302,10 @@ def attach(system, mbs, n_body: int, surface, vertical_track, contact_stiffness_
         b["track_nodes"] = (n_rail, n_sleeper)
         b["vertical_track"] = tr
         nodes = [n_body, n_rail]
-        if system.step.limiting_mode != "user":  # the track's modes may be stiffer than the wheelset's
-            rates = dict(system.step.rates)
-            rates.update(track_rates(tr, m_wheel, contact_stiffness_N_per_m))
-            system.step = choose_time_step(rates, system.output_interval, safety=safety)
+        rates = dict(system.step.rates)  # the track's modes may be stiffer than the wheelset's
+        rates.update(track_rates(tr, m_wheel, contact_stiffness_N_per_m))
+        system.step = (choose_time_step(rates, system.output_interval, safety=safety)
+                       if system.step.limiting_mode != "user" else system.step._replace(rates=rates))
         if state is None:
             dz = static_track_deflection(tr, system.params[K.P_WEIGHT])[0]
     return nodes, make_force_function(system), dz

@@ -12,7 +12,7 @@ from railwear.dynamics import _vehicle_kernels as VK
 from railwear.dynamics.inputs import dual_lengths
 from railwear.dynamics.result import EnergyBalance, SimulationError
 from railwear.dynamics.rk44 import rk44_settings, solve_rk44, step_counts
-from railwear.dynamics.step_guard import check_step_growth
+from railwear.dynamics.step_guard import check_step_growth, guarded_message
 
 from .assembly import build_vehicle
 from .recorder import _Recorder  # the pre-step function and output rows (tests and benchmarks patch it here)
@@ -201,9 +201,11 @@ def simulate_vehicle(model, duration: float, *, curve=None, load_case=None, stat
         except FloatingPointError as exc:  # the final row's state: a SimulationError with its time, as in the run
             raise _failure(system, exc) from exc
         rec.finish()
-        if status == "ok":  # the step guard: did a contact mode meet a rate beyond the step's stability limit?
+        if status == "ok":  # the step guard (step_guard.py): a step beyond a mode's stability limit?
             check_step_growth(system.step_rates, h, rec.patch[:rec.row], system.t0 + rec.scalars[:rec.row, 0],
                               "vehicle", system.step.rates)
+        else:  # the run says what stopped it; a step beyond a static limit is named beside it
+            message = guarded_message(message, system.step.rates, h, "vehicle")
         return _assemble(system, rec, t_end, status, message, energy_window, VehicleState(system.t0 + t_end, q, qd))
     finally:
         system.mbs.Reset()  # break the user-function reference cycle (railwear.dynamics.simulate._release)

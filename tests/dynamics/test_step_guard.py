@@ -58,22 +58,34 @@ def test_rk4_amplification_on_the_imaginary_axis():
     assert sg.rk4_imaginary_amplification(2.7) < 1.0 < sg.rk4_imaginary_amplification(2.9)
 
 
-def test_contact_stiffness_is_the_kernels_linearised_hertz():
-    # N = K δ^1.5 → dN/dδ = 1.5 N/δ (Hertz; the kernel's HERTZ_STIFFNESS_FACTOR); an unloaded patch adds nothing
-    k = sg.wheel_contact_stiffness(np.array([[6.0e4, 0.0], [3.0e4, 2.0e4]]), np.array([[6.0e-5, 0.0], [4.0e-5, 1e-5]]))
-    assert k == pytest.approx([1.5e9, 1.5 * 3.0e4 / 4.0e-5 + 1.5 * 2.0e4 / 1.0e-5])
+def test_contact_stiffness_is_hertz_dn_dd():
+    # Hertz (railwear.contact's hertz_kernel, Johnson 1985 §4.2): dN/dδ at the load N and its approach δ; the
+    # guard's 1.5 N/δ per patch must give it, and an unloaded patch adds nothing
+    from railwear.contact._kernels import hertz_kernel
+
+    out = np.empty(5)
+    loads, approach, dndd = (6.0e4, 3.0e4), [], []
+    for n, (A, B) in zip(loads, ((0.5, 3.0), (2.0, 1.2))):
+        hertz_kernel(n, A, B, 1.15e11, out)
+        approach.append(out[3])
+        dndd.append(out[4])
+    k = sg.wheel_contact_stiffness(np.array([[loads[0], 0.0], [loads[0], loads[1]]]),
+                                   np.array([[approach[0], 0.0], [approach[0], approach[1]]]))
+    assert k == pytest.approx([dndd[0], dndd[0] + dndd[1]], rel=1e-12)
 
 
 def test_step_rate_model_takes_the_affine_contact_modes_only():
     m = sg.step_rate_model(_rates_at, 9.0e6, 8.0e6, _params(), K_HERTZ)
     assert m.names == ("spin (longitudinal creep)", "lateral creep", "track lateral creep damper")
-    assert m.wheelset_mode.tolist() == [True, True, False]
     for i, name in enumerate(m.names):  # the affine form reproduces the rates at other coefficients
         assert m.base[i] + m.per_f11[i] * 3.0e6 + m.per_f22[i] * 2.0e7 == pytest.approx(_rates_at(3.0e6, 2.0e7)[name])
     assert m.base[2] == pytest.approx(500.0)
-    # the FASTSIM grid's unsaturated slope over Kalker's coefficient: 1.065 on 16 x 16, 1.134 on 8 x 8
-    assert m.grid_factor == pytest.approx(1.0646, abs=2e-4)
-    assert sg.step_rate_model(_rates_at, 9.0e6, 8.0e6, _params(nx=8, ny=8), K_HERTZ).grid_factor == pytest.approx(1.1338, abs=2e-4)
+    # the FASTSIM grid's unsaturated slope over Kalker's coefficient, exactly (1 + 1/nx)(1 + 1/(2 ny²)): the
+    # traction is accumulated one cell ahead of the exact (a_j - x) ξ/L1, and the strip sum is a midpoint
+    # rule of ∫(1 - y²/b²) dy (derived for the linear range of railwear.contact's fastsim_kernel)
+    for nx, ny in ((16, 16), (8, 8), (20, 10), (6, 12)):
+        factor = sg.step_rate_model(_rates_at, 9.0e6, 8.0e6, _params(nx=nx, ny=ny), K_HERTZ).grid_factor
+        assert factor == pytest.approx((1 + 1 / nx) * (1 + 1 / (2 * ny**2)), rel=1e-12)
     assert sg.step_rate_model(_rates_at, 9.0e6, 8.0e6, _params(flange=0.5), K_HERTZ).friction == 0.5  # the stiffer μ
     assert m.hertz_names == ("vertical Hertz", "track mass on Hertz spring")
     for i, name in enumerate(m.hertz_names):  # ω² affine in k
@@ -125,17 +137,20 @@ def test_step_growth_is_the_largest_stretch():
     h, nt = 1.0e-4, 40
     i = m.names.index("track lateral creep damper")
     f_at = lambda x: (x / h - m.base[i]) / m.per_f22[i]  # f22 that gives λh = x on this mode  # noqa: E731
-    f22 = np.full((nt, 1, 2), f_at(1.0))
-    f22[5:9, 0, 1] = f_at(3.2)  # a stretch of 4 rows beyond the limit on the right wheel
-    f22[20:22, 0, 1] = f_at(3.0)  # a shorter, weaker one after a long stable stretch: no sum of the two
-    f11 = np.full((nt, 1, 2), 1.0)
+    f22 = np.full((nt, 2, 2), f_at(1.0))  # two wheelsets
+    f22[5:9, 1, :] = f_at(3.2)  # a stretch of 4 rows beyond the limit on wheelset 1
+    f22[20:22, 1, :] = f_at(3.0)  # a shorter, weaker one after a long stable stretch: no sum of the two
+    f22[30, 0, 0], f22[30, 0, 1] = 2.0 * f_at(3.1) - f_at(0.5), f_at(0.5)  # unequal wheels: their mean
+    f11 = np.full((nt, 2, 2), 1.0)
     steps = np.full(nt, 5.0)
     g = sg.step_growth(m, h, steps, f11, f22, np.arange(nt) * 5 * h)
     expected = float(sg.rk4_real_amplification(3.2)) ** 20
     assert g.growth == pytest.approx(expected, rel=1e-9)
-    assert (g.mode, g.wheel, g.time) == ("track lateral creep damper", 1, pytest.approx(8 * 5 * h))
+    assert (g.mode, g.wheelset, g.time) == ("track lateral creep damper", 1, pytest.approx(8 * 5 * h))
     assert g.largest_lambda_h == pytest.approx(3.2)
-    quiet = sg.step_growth(m, h, steps, f11, np.full((nt, 1, 2), f_at(2.0)), np.arange(nt) * 5 * h)
+    alone = sg.step_growth(m, h, steps, f11[:, :1], f22[:, :1], np.arange(nt) * 5 * h)  # wheelset 0: the mean 3.1
+    assert alone.growth == pytest.approx(float(sg.rk4_real_amplification(3.1)) ** 5, rel=1e-9)
+    quiet = sg.step_growth(m, h, steps, f11, np.full((nt, 2, 2), f_at(2.0)), np.arange(nt) * 5 * h)
     assert quiet.growth == 1.0 and quiet.mode == ""
 
 
@@ -155,7 +170,7 @@ def test_check_stops_a_sustained_instability_and_passes_a_safe_run():
     safe = sg.check_step_growth(m, 0.7 * h_limit, _patches(200, 8.0e4, 5.0e-3), np.arange(200) * 0.7 * h_limit,
                                 "wheelset")
     assert safe.growth == 1.0 and not safe.tangent  # stage 1 alone: the linear bound stays inside the limit
-    with pytest.raises(SimulationError, match="'track lateral creep damper'.*wheelset 0, left wheel"):
+    with pytest.raises(SimulationError, match="'track lateral creep damper'.*on wheelset 0"):
         sg.check_step_growth(m, 1.2 * h_limit, _patches(200, 8.0e4, 5.0e-3), np.arange(200) * 1.2 * h_limit,
                              "wheelset")
     t = np.arange(3.0)
@@ -188,7 +203,10 @@ def test_single_wheelset_runs_are_checked(monkeypatch):
     model = railwear.load_model(MODELS / "quick.toml")
     assert simulate(model, 0.3).status == "ok"
     with pytest.raises(SimulationError, match="step 3 ms is beyond RK4's stability limit of the 'vertical Hertz'"):
-        simulate(model, 0.5, time_step=3.0e-3)  # (at 0.81 s it leaves the contact table: that status says so)
+        simulate(model, 0.5, time_step=3.0e-3)
+    gone = simulate(model, 1.0, time_step=3.0e-3)  # at 0.81 s it leaves the contact table: the status says so,
+    assert gone.status == "left_table_range"  # and the message names the step beside it
+    assert "left the contact table" in gone.message and "beyond RK4's stability limit of the 'vertical Hertz'" in gone.message
     assert simulate(model, 1.0, time_step=2.0e-3).status == "ok"
     monkeypatch.setattr(sg, "GROWTH_LIMIT", 1.0 + 1e-9)
     with pytest.raises(SimulationError, match="'spin \\(longitudinal creep\\)' mode as the run met it"):
@@ -226,8 +244,8 @@ def test_vehicle_runs_are_checked(monkeypatch):
     # models/manchester_r600.toml at 0.4 ms: the flexible track's lateral creep damper at λh = 2.85 at the
     # static patch, beyond RK4's 2.785; the run used to end "ok" with +35 % frictional power
     # (benchmarks/study_step_size.py, docs/dynamics.md "Solver and step size"). manchester_r1200.toml at
-    # 0.4 ms (0.75 of that limit at the static patch) reaches λh 3.3 in the settling (growth 54, passes);
-    # with the limit lowered the growth stops it.
+    # 0.5 ms (0.94 of that limit at the static patch) reaches λh 3.46 in the settling (growth 115, below
+    # GROWTH_LIMIT; the study found +50 % peak lateral force): with the limit lowered the growth stops it.
     import railwear
     from railwear.vehicle import build_vehicle, simulate_vehicle
 
@@ -240,9 +258,9 @@ def test_vehicle_runs_are_checked(monkeypatch):
         system.mbs.Reset()
     with pytest.raises(SimulationError, match="'track lateral creep damper' mode at the static state"):
         simulate_vehicle(railwear.load_model(MODELS / "manchester_r600.toml"), 0.2, time_step=4.0e-4)
-    monkeypatch.setattr(sg, "GROWTH_LIMIT", 10.0)
+    monkeypatch.setattr(sg, "GROWTH_LIMIT", 50.0)
     with pytest.raises(SimulationError, match="'track lateral creep damper' mode as the run met it"):
-        simulate_vehicle(railwear.load_model(MODELS / "manchester_r1200.toml"), 2.5, time_step=4.0e-4)
+        simulate_vehicle(railwear.load_model(MODELS / "manchester_r1200.toml"), 2.5, time_step=5.0e-4)
 
 
 def test_reduced_wheelset_runs_are_checked():
@@ -258,3 +276,23 @@ def test_reduced_wheelset_runs_are_checked():
     assert simulate(m, 0.5).status == "ok"
     with pytest.raises(SimulationError, match="reduced wheelset simulation: the RK44 step 12 ms is beyond RK4's"):
         simulate(m, 0.5, time_step=0.012)
+
+
+def test_a_users_step_keeps_the_vertical_tracks_modes():
+    # the surface mode's vertical track adds its modes to the step rule's rates; with a user's step they stay in
+    # the rates the static check reads (they used to be dropped)
+    import railwear
+    from railwear.dynamics.surface_system import default_vertical_track
+    from railwear.dynamics.system import build_system
+
+    model = railwear.load_model(MODELS / "quick.toml")
+    kw = dict(duration=0.01, vertical_track=default_vertical_track(0.5 * 1813.0, 1.5e9))
+    auto = build_system(model, **kw)
+    user = build_system(model, time_step=5.0e-4, **kw)
+    try:
+        track = set(auto.step.rates) - set(build_system(model, duration=0.01).step.rates)
+        assert track and track <= set(user.step.rates)
+        assert user.step.time_step == 5.0e-4 and user.step.limiting_mode == "user"
+    finally:
+        auto.mbs.Reset()
+        user.mbs.Reset()
