@@ -103,8 +103,6 @@ def check_all_model(model, where: str = "model") -> None:
         refused.append("'[simulation].wheelset_model' = 'reduced' (the reduced wheelset has no vehicle)")
     if getattr(getattr(model, "roundness", None), "mode", None) == "surface":
         refused.append("'[roundness].mode' = 'surface' (the surface mode carries one wheelset's surfaces)")
-    if getattr(spec, "step_scheme", "explicit") != "explicit":
-        refused.append(f"'[wear].step_scheme' = {spec.step_scheme!r} (only 'explicit')")
     from railwear.wear import surface_state as surface
 
     if surface.state_enabled(spec):
@@ -309,7 +307,7 @@ def combined_rate(model, step: int, pairs, per_wheelset, *, t_sim: float = 0.0,
                           np.concatenate([e.standard_error for e in evs]), [c for e in evs for c in e.cases],
                           np.concatenate([e.radius for e in evs]), np.concatenate([e.approach for e in evs]),
                           min(mins) if mins else float("nan"), np.concatenate([e.energy_per_metre for e in evs]),
-                          t_sim, t_table)
+                          t_sim, t_table, parts=tuple(evs))
 
 
 def _check_ledgers(step: int, spec, per_wheelset) -> None:
@@ -389,6 +387,8 @@ def run_all(model, run: folder.ResultsFolder, progress, history):
         history.profiles.extend(resumed.profiles)
         history.wheelset_profiles.extend(steps)
         cached = None
+        saved = stored[-1].get("step_proposal_m")  # the step controller's proposal (predictor–corrector schemes)
+        proposal = float(saved) if saved is not None and np.isfinite(saved) else None
     else:
         new = adapters.initial_wheel_profiles(model)
         pairs = [tuple(new)] * nw
@@ -428,6 +428,7 @@ def run_all(model, run: folder.ResultsFolder, progress, history):
         history.wheelset_profiles.append(list(pairs))
         run.write_summary(rows, 0, False)
         cached = [t["forward"] for t in tables]
+        proposal = None
     need_reverse = any(c.direction == "reverse" for c in model.load_cases)
     step = last
     while distance < target_m * (1.0 - TARGET_REACHED_RTOL):
@@ -447,11 +448,21 @@ def run_all(model, run: folder.ResultsFolder, progress, history):
         base = combined_rate(model, step, pairs, per_ws, t_sim=t_sim, t_table=t_table)
         flat = tuple(p for pair in pairs for p in pair)
 
-        def evaluate(profs, realisation):  # never called: "all" runs the explicit scheme only
-            raise RuntimeError(f"{KEY} = 'all' runs [wear].step_scheme = 'explicit' only")
+        def evaluate(profs, realisation):  # the corrector's simulations: every load case ONCE with the NW pairs
+            t_a = time.perf_counter()  # profs: the 2·NW candidate profiles, wheelset j in 2j, 2j+1
+            cand = [tuple(profs[2 * j:2 * j + 2]) for j in range(nw)]
+            if rails is None:
+                tabs, cls = wheelset_tables(model, cand, need_reverse), None
+            else:  # the rails of the step's start, as the one-pair corrector (they advance after the step)
+                tabs, cls = None, class_wheelset_tables(model, cand, rails, need_reverse)
+            t_b = time.perf_counter()
+            found = average_all_wheelsets(model, realisation, cand, tabs, classes=cls)
+            t_c = time.perf_counter()
+            warn_averaging(step, spec, [c for cases in found for c in cases])
+            return combined_rate(model, step, cand, found, t_sim=t_c - t_b, t_table=t_b - t_a)
 
         result = wear_step(model, step, flat, evaluate, remaining_m=target_m - distance, previous_step_m=prev_step,
-                           previous_rate=prev_rate, base=base)
+                           previous_rate=prev_rate, proposal_m=proposal, base=base)
         updates, d_step, reason = result.updates, result.distance_m, result.limit
         nodes = np.stack([p.s_nodes for p in flat])
         pairs = [tuple(result.profiles[2 * j:2 * j + 2]) for j in range(nw)]
@@ -516,7 +527,8 @@ def run_all(model, run: folder.ResultsFolder, progress, history):
             "rate_standard_error": result.rate_standard_error if result.rate_standard_error is not None
             else np.zeros((0,)),
             "case_halfwidth": np.array([c.halfwidth for c in lead]),
-            "step_proposal_m": float("nan"),
+            "step_proposal_m": result.proposal_m if result.proposal_m is not None else float("nan"),
+            "noise_band_quantile": result.noise_band_quantile,
             "surface_state": np.zeros((0,)),
             "case_wheel_ledger_error": per_case(lambda c: c.wheel_ledger_error),
             "conicity_amplitude_m": wheel_metrics.CONICITY_AMPLITUDES_M,
@@ -529,7 +541,7 @@ def run_all(model, run: folder.ResultsFolder, progress, history):
         history.wheelset_profiles.append(list(pairs))
         done = distance >= target_m * (1.0 - TARGET_REACHED_RTOL)
         run.write_summary(rows, step, done)
-        prev_rate, prev_step = result.rate, d_step
+        prev_rate, prev_step, proposal = result.rate, d_step, result.proposal_m
         cached = [t["forward"] for t in next_tables]
         if progress is not None:
             progress({"step": step, "distance_km": distance / KM, "target_km": spec.target_distance_km,

@@ -171,6 +171,9 @@ class RateEvaluation:
     time_simulation_s: float = 0.0
     time_table_s: float = 0.0
     forward_table: object = None
+    # [wear].wear_wheelset = "all": the NW wheelsets' own evaluations (wheelset j = rows 2j, 2j+1), so that
+    # the paired noise of a case weighs only its own wheelset's rows (:func:`paired_standard_error`)
+    parts: tuple = ()
 
     @property
     def halfwidth(self) -> float:
@@ -228,9 +231,13 @@ def simulate_rate(model, realisation: int, profiles, tables=None) -> RateEvaluat
 
 def paired_standard_error(a: RateEvaluation, b: RateEvaluation) -> np.ndarray:
     """SE [m/m] of b.raw_rate - a.raw_rate from paired chunks: case i's chunk j of both evaluations (the
-    same stretch of track under common random numbers), var = Σ_i var_j(d_ij)/m_i. NaN if not measurable."""
+    same stretch of track under common random numbers), var = Σ_i var_j(d_ij)/m_i. NaN if not measurable.
+    Evaluations of NW pairs (``parts``, [wear].wear_wheelset = "all"): each wheelset's SE from its own cases,
+    stacked in its rows 2j, 2j+1."""
     from railwear.wear.averaging import batch_standard_error
 
+    if a.parts and len(a.parts) == len(b.parts):  # NW pairs: per wheelset, its cases on its own two rows
+        return np.concatenate([paired_standard_error(pa, pb) for pa, pb in zip(a.parts, b.parts)])
     if len(a.cases) != len(b.cases) or not a.cases:
         return np.full_like(a.rate, np.nan)
     var = np.zeros_like(a.rate)

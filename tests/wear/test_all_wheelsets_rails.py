@@ -196,7 +196,6 @@ def test_measured_rails_are_the_rails_of_every_wheelsets_table(forward_run, tmp_
 
 
 @pytest.mark.parametrize("change, key", [  # (the reduced wheelset: the [rail] section refuses it with evolving rails)
-    (lambda d: d["wear"].update(step_scheme="heun"), r"\[wear\]\.step_scheme"),
     (lambda d: d["wear"].update(surface_state_initial=2.0), r"\[wear\]\.surface_state_initial"),
 ])
 def test_the_remaining_refusals_still_name_their_key(tmp_path, change, key):
