@@ -214,3 +214,49 @@ def test_evolving_and_measured_rails_pass_the_check():
     all_wheelsets.check_all_model(model)
     measured = dataclasses.replace(model.rail, mode="measured")
     all_wheelsets.check_all_model(dataclasses.replace(model, rail=measured))
+
+
+def test_heun_corrects_on_the_measured_rails(tmp_path):
+    # [wear].step_scheme = "heun": the corrector's simulations run on the class's rails too (the rails of the
+    # step's start, as the one-pair corrector): measured 54E1 rails must give every wheelset the Heun step of a
+    # car whose [track] rails are 54E1 (the same rails: the same numbers, as in the explicit test above), and
+    # the corrector must have run (two simulations per load case)
+    path = tmp_path / "r54e1.csv"
+    write_profile(path, rail_54e1())
+    measured = {"mode": "measured", "class": [{"name": "curves", "load_cases": ["forward"],
+                                                "profile_left": str(path), "profile_right": str(path)}]}
+    _predict(_model(measured, target_distance_km=ONE_STEP_KM, step_scheme="heun"), tmp_path / "measured")
+    d = _one_case(_car_dict(target_distance_km=ONE_STEP_KM, step_scheme="heun"))
+    d["track"].update({"rail_profile_left": str(path), "rail_profile_right": str(path)})
+    _predict(model_from_dict(d, base_dir=MODELS), tmp_path / "track54")
+    got, want = (io.read_summary(tmp_path / k)[1] for k in ("measured", "track54"))
+    assert int(got["simulations"]) == int(want["simulations"]) >= 2
+    assert got["error_raw_mm"] > 0.0
+    for key in ("error_raw_mm", "step_distance_km"):
+        assert got[key] == pytest.approx(want[key], rel=1e-12, abs=0), key
+    for j in range(NW):
+        for side in ("left", "right"):
+            key = f"removed_volume_ws{j}_{side}_m3"
+            assert got[key] == pytest.approx(want[key], rel=1e-12, abs=0), key
+
+
+def test_heun_with_evolving_rails(tmp_path):
+    # evolving rails with the corrector: the rails advance once per step from the PREDICTOR's (base) deposit
+    # (docs/wear.md "Rail wear", as for one pair), the wheels by Heun's mean of predictor and corrector. So the
+    # identity of the module docstring holds with the base evaluation's wheel volume per metre run,
+    # V_jσ/D = Σ_i share_i·∫w̄_ijσ ds/V_i from the step file's case_line_wear (the base cases, rows 2j + σ),
+    # not with the removed volumes of the Heun step (which differ from it by the corrector's change: measured
+    # -0.2 % left, +5.1 % right on this step)
+    _predict(_model(EVOLVING, target_distance_km=ONE_STEP_KM, step_scheme="heun"), tmp_path)
+    rows = io.read_summary(tmp_path)
+    assert len(rows) == 2 and int(rows[1]["simulations"]) >= 2
+    row, data = rows[1], io.read_step_arrays(tmp_path, 1)
+    passages = AXLES * TRAINS_PER_KM * row["step_distance_km"]
+    line, nodes = data["case_line_wear"], data["s_nodes"]  # (cases, 2·NW, n), (2·NW, n)
+    shares, speeds = data["case_shares"], data["case_speeds"]
+    for w, side in enumerate(("left", "right")):
+        per_metre = [sum(shares[i] * np.trapezoid(line[i, 2 * j + w], nodes[2 * j + w]) / speeds[i]
+                         for i in range(len(shares))) for j in range(NW)]
+        area = row[f"rail_removed_area_track_{side}_m2"]
+        assert area == pytest.approx(passages * float(np.mean(per_metre)), rel=2e-3, abs=0)  # measured ≤ 8e-6
+        assert row[f"rail_conservation_error_track_{side}"] < 0.02
