@@ -50,8 +50,20 @@ Several realisations per average (``[wear].average_realisations`` > 1): each rea
 is one simulation with the NW pairs, replayed per wheelset like the chunks of one (:class:`_CaseChunks`
 keeps the runs per seed); each wheelset's average is that of railwear.wear.averaging._average_realisations.
 
+Predictor–corrector schemes (``[wear].step_scheme`` "heun" / "trapezoidal", railwear/wear/step.py): wear_step
+runs on the 2·NW profiles; its ``evaluate`` (in :func:`run_all`) simulates every load case ONCE with the
+NW candidate pairs (their tables built as for the predictor: :func:`wheelset_tables`, or per rail class
+:func:`class_wheelset_tables` on the rails of the step's start, as the one-pair corrector) and returns the
+2·NW wheels' rates (:func:`combined_rate`, wheelset j in rows 2j, 2j+1). The error estimate, its noise band
+and the step control take the maximum over all 2·NW wheels; the paired noise of each wheelset comes from
+its own cases (``RateEvaluation.parts``). The corrector's realisation follows the one-pair rule
+(``[wear].corrector_realisation``: "common" the seed of step k, "independent" that of step k + 500,000).
+The rails advance from the predictor's (base) deposit, as for one pair. The controller's proposal is
+written to the step files (``step_proposal_m``) and restored by ``--resume``. With identical wheelsets the
+leading wheelset's summary equals the one-pair run's bit for bit (tests/wear/test_all_wheelsets_heun.py).
+
 Not combined with "all" (refused, ValueError naming the keys): the reduced wheelset model, the surface
-mode of issue 11, the predictor–corrector schemes and the surface state.
+mode of issue 11 and the surface state.
 """
 
 from __future__ import annotations
