@@ -37,6 +37,13 @@ lengths.
     .venv/bin/python benchmarks/bench_outer_loop.py --acceptance [--ideal] [--seeds 0 1 2] [--target-km KM]
     .venv/bin/python benchmarks/bench_outer_loop.py --noise
     .venv/bin/python benchmarks/bench_outer_loop.py --band [--target-km KM] [--tolerance M]
+
+``--all`` (issue 10 item 5, ``[wear].wear_wheelset = "all"``): models/manchester_tangent_wear.toml (the car,
+its forward and reverse cases, the nominal numerics) with every wheelset wearing, to ``--target-km``
+(default 700 km), once explicit and once Heun at ``--tolerance``; prints per run the wall and CPU time,
+steps, simulations, rejections, the step lengths, est/τ and tan γe(3 mm) per wheelset at the end.
+
+    .venv/bin/python benchmarks/bench_outer_loop.py --all [--target-km KM] [--tolerance M]
 """
 
 from __future__ import annotations
@@ -163,6 +170,34 @@ def band(args) -> None:
     print(f"load average at the end {os.getloadavg()[0]:.1f}")
 
 
+CAR = Path(__file__).resolve().parents[1] / "models" / "manchester_tangent_wear.toml"
+
+
+def every_wheelset(args) -> None:
+    """``wear_wheelset = "all"``: the explicit loop against Heun on the car (module docstring, ``--all``)."""
+    model = railwear.load_model(CAR)
+    km, tol = args.target_km, args.tolerance
+    nw = model.vehicle.n_wheelsets
+    print(f"every wheelset wears, {CAR.name} to {km:,.0f} km, Heun τ = {tol * 1e6:g} µm "
+          f"(load average at the start {os.getloadavg()[0]:.1f})")
+    with tempfile.TemporaryDirectory() as tmp:
+        for scheme in ("explicit", "heun"):
+            m = dataclasses.replace(model, wear=dataclasses.replace(
+                model.wear, wear_wheelset="all", target_distance_km=km, step_scheme=scheme, step_tolerance_m=tol))
+            cpu = time.process_time()
+            r = _run(m, Path(tmp) / scheme)
+            cpu = time.process_time() - cpu
+            rows = io.read_summary(Path(tmp) / scheme)
+            steps = ", ".join(f"{float(x['step_distance_km']):.1f}" for x in rows[1:])
+            est = [float(x["error_estimate_mm"]) * 1e-3 / tol for x in rows[1:]]
+            est_text = f", est/τ max {max(est):.2f}" if scheme != "explicit" else ""
+            cone = ", ".join(f"{rows[-1][f'conicity_3mm_ws{j}']:.4f}" for j in range(nw))
+            print(f"{scheme:9s} wall {r['wall']:.0f} s, CPU {cpu:.0f} s, steps {r['steps']} ({steps} km), "
+                  f"simulations {r['simulations']}, rejected {sum(int(x['rejected_steps']) for x in rows[1:])}"
+                  f"{est_text}, tan γe(3 mm) per wheelset {cone}")
+    print(f"load average at the end {os.getloadavg()[0]:.1f}")
+
+
 def noise(args) -> None:
     """SE of F_ΔT per simulated second: chunks of one realisation against independent realisations."""
     import math
@@ -223,6 +258,7 @@ def main() -> None:
     parser.add_argument("--acceptance", action="store_true", help="issue 12's step-size criterion (see above)")
     parser.add_argument("--noise", action="store_true", help="noise per simulated second and the start transient")
     parser.add_argument("--band", action="store_true", help="Heun with the node-wise and the simultaneous band")
+    parser.add_argument("--all", action="store_true", help='wear_wheelset = "all": explicit against Heun on the car')
     parser.add_argument("--model", default=str(QUICK))
     parser.add_argument("--ideal", action="store_true", help="ideal track (no irregularity)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
@@ -240,6 +276,9 @@ def main() -> None:
     if args.band:
         args.target_km = 2000.0 if args.target_km is None else args.target_km
         return band(args)
+    if args.all:
+        args.target_km = 700.0 if args.target_km is None else args.target_km
+        return every_wheelset(args)
     model = railwear.load_model(MODEL)
     km = args.target_km if args.target_km is not None else model.wear.target_distance_km
     today = dataclasses.replace(model, wear=dataclasses.replace(model.wear, target_distance_km=km))
