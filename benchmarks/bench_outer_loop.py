@@ -40,8 +40,8 @@ lengths.
 
 ``--all`` (issue 10 item 5, ``[wear].wear_wheelset = "all"``): models/manchester_tangent_wear.toml (the car,
 its forward and reverse cases, the nominal numerics) with every wheelset wearing, to ``--target-km``
-(default 700 km), once explicit and once Heun at ``--tolerance``; prints per run the wall and CPU time,
-steps, simulations, rejections, the step lengths, est/τ and tan γe(3 mm) per wheelset at the end.
+(default 700 km), once explicit and once Heun at ``--tolerance``; prints per run the wall time (the CPU of
+the load-case workers is not this process's: measure it with /usr/bin/time), steps, simulations, rejections, the step lengths, est/τ and tan γe(3 mm) per wheelset at the end.
 
     .venv/bin/python benchmarks/bench_outer_loop.py --all [--target-km KM] [--tolerance M]
 """
@@ -184,15 +184,13 @@ def every_wheelset(args) -> None:
         for scheme in ("explicit", "heun"):
             m = dataclasses.replace(model, wear=dataclasses.replace(
                 model.wear, wear_wheelset="all", target_distance_km=km, step_scheme=scheme, step_tolerance_m=tol))
-            cpu = time.process_time()
             r = _run(m, Path(tmp) / scheme)
-            cpu = time.process_time() - cpu
             rows = io.read_summary(Path(tmp) / scheme)
             steps = ", ".join(f"{float(x['step_distance_km']):.1f}" for x in rows[1:])
             est = [float(x["error_estimate_mm"]) * 1e-3 / tol for x in rows[1:]]
             est_text = f", est/τ max {max(est):.2f}" if scheme != "explicit" else ""
             cone = ", ".join(f"{rows[-1][f'conicity_3mm_ws{j}']:.4f}" for j in range(nw))
-            print(f"{scheme:9s} wall {r['wall']:.0f} s, CPU {cpu:.0f} s, steps {r['steps']} ({steps} km), "
+            print(f"{scheme:9s} wall {r['wall']:.0f} s, steps {r['steps']} ({steps} km), "
                   f"simulations {r['simulations']}, rejected {sum(int(x['rejected_steps']) for x in rows[1:])}"
                   f"{est_text}, tan γe(3 mm) per wheelset {cone}")
     print(f"load average at the end {os.getloadavg()[0]:.1f}")
