@@ -56,7 +56,8 @@ NW candidate pairs (their tables built as for the predictor: :func:`wheelset_tab
 :func:`class_wheelset_tables` on the rails of the step's start, as the one-pair corrector) and returns the
 2·NW wheels' rates (:func:`combined_rate`, wheelset j in rows 2j, 2j+1). The error estimate, its noise band
 and the step control take the maximum over all 2·NW wheels; the paired noise of each wheelset comes from
-its own cases (``RateEvaluation.parts``). The corrector's realisation follows the one-pair rule
+its own cases (``RateEvaluation.parts``; ``[wear].error_band = "simultaneous"`` counts the nodes of all 2·NW
+wheels in its family). The corrector's realisation follows the one-pair rule
 (``[wear].corrector_realisation``: "common" the seed of step k, "independent" that of step k + 500,000).
 The rails advance from the predictor's (base) deposit, as for one pair. The controller's proposal is
 written to the step files (``step_proposal_m``) and restored by ``--resume``. With identical wheelsets the

@@ -107,10 +107,12 @@ def test_the_paired_noise_of_each_wheelset_is_its_own():
     assert np.all(se[:2] > 0.0)
 
 
-@pytest.mark.parametrize("scheme, realisation", [("explicit", "common"), ("heun", "common"),
-                                                 ("heun", "independent"), ("trapezoidal", "common")])
+@pytest.mark.parametrize("scheme, realisation, realisations", [
+    ("explicit", "common", 1), ("heun", "common", 1), ("heun", "independent", 1), ("trapezoidal", "common", 1),
+    ("heun", "common", 2),  # [wear].average_realisations = 2: the paired batches are the realisations
+])
 def test_identical_wheelsets_reproduce_the_one_pair_run_bit_for_bit(tmp_path, monkeypatch, fake_vehicle, scheme,
-                                                                    realisation):
+                                                                    realisation, realisations):
     # A stand-in whose power does not depend on the position: every wheelset wears like the leading one, so
     # the NW pairs stay identical, the step control over the 2·NW wheels sees NW copies of one pair's rates
     # (max and min of copies: the same numbers), each wheelset's paired noise is the one pair's, and the
@@ -119,7 +121,8 @@ def test_identical_wheelsets_reproduce_the_one_pair_run_bit_for_bit(tmp_path, mo
     # one-pair run ("leading") bit for bit.
     own = base._fake_energy
     monkeypatch.setattr(base, "_fake_energy", lambda k, w, *args: own(0, w, *args))
-    model = _car("none", step_scheme=scheme, step_tolerance_m=TIGHT_M, corrector_realisation=realisation)
+    model = _car("none", step_scheme=scheme, step_tolerance_m=TIGHT_M, corrector_realisation=realisation,
+                 average_realisations=realisations)
     one = dataclasses.replace(model, wear=dataclasses.replace(model.wear, wear_wheelset="leading"))
     every = predict(model, tmp_path / "all")
     single = predict(one, tmp_path / "one")
