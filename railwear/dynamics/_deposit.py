@@ -13,6 +13,30 @@ import numpy as np
 ONE = np.uint64(1)  # the walks' unsigned index step
 
 
+@numba.njit(cache=True, inline="always")
+def interval_of(s_nodes, lo, i0):
+    """The interval i of the non-decreasing nodes with s_i <= lo < s_i+1 (s_first <= lo < s_last): a binary
+    search when ``i0`` < 0 (the first strip of a patch), else a walk from the previous strip's ``i0`` (the
+    next strip lies next to it, a strip being a few node spacings wide: a step or a few; as a binary search
+    per strip it was half of the deposit's cost, issue 13, tests/dynamics/test_deposit_search.py)."""
+    n = s_nodes.shape[0]
+    if i0 < 0:
+        i0 = 0
+        i1 = n - 1
+        while i1 - i0 > 1:
+            mid = (i0 + i1) // 2
+            if s_nodes[mid] <= lo:
+                i0 = mid
+            else:
+                i1 = mid
+        return i0
+    while i0 > 0 and s_nodes[i0] > lo:
+        i0 -= 1
+    while i0 < n - 2 and s_nodes[i0 + 1] <= lo:
+        i0 += 1
+    return i0
+
+
 @numba.njit(cache=True, error_model="numpy")
 def deposit_line_energy(s_nodes, s_c, sigma, b, nyc, strip_power, power, dt, dep):
     """Book the strip energies (strip_power·Δy·dt [J]) onto the arc-length nodes.
@@ -63,25 +87,7 @@ def deposit_line_energy(s_nodes, s_c, sigma, b, nyc, strip_power, power, dt, dep
             hi = s_last
         if hi <= lo:
             continue
-        # the interval [s_i0, s_i0+1) containing lo (s_first <= lo < s_last here): the unique i0 with
-        # s_i0 <= lo < s_i0+1 for non-decreasing nodes. A binary search for the first strip; the next strips
-        # lie next to it (a strip is a few node spacings wide), so a walk from the previous i0 finds the
-        # same index in a step or a few (it was half of the deposit's cost as a binary search per strip;
-        # issue 13, tests/dynamics/test_deposit_search.py)
-        if i0 < 0:
-            i0 = 0
-            i1 = n - 1
-            while i1 - i0 > 1:
-                mid = (i0 + i1) // 2
-                if s_nodes[mid] <= lo:
-                    i0 = mid
-                else:
-                    i1 = mid
-        else:
-            while i0 > 0 and s_nodes[i0] > lo:
-                i0 -= 1
-            while i0 < n - 2 and s_nodes[i0 + 1] <= lo:
-                i0 += 1
+        i0 = interval_of(s_nodes, lo, i0)  # the interval [s_i0, s_i0+1) containing lo (s_first <= lo < s_last)
         # the walk over the node intervals under the strip. An unsigned index: Numba compiles no negative-index
         # wrap-around for it (a signed one costs a test and an add per access and spills registers), and
         # error_model="numpy" drops the zero-divisor test of h (h > 0 wherever right > left); together ≈ 25 %
@@ -169,20 +175,7 @@ def deposit_line_pair(s_nodes, s_c, sigma, b, nyc, strip_power, power, strip_wea
             hi = s_last
         if hi <= lo:
             continue
-        if i0 < 0:  # the interval containing lo, as deposit_line_energy (bisection, then a walk)
-            i0 = 0
-            i1 = n - 1
-            while i1 - i0 > 1:
-                mid = (i0 + i1) // 2
-                if s_nodes[mid] <= lo:
-                    i0 = mid
-                else:
-                    i1 = mid
-        else:
-            while i0 > 0 and s_nodes[i0] > lo:
-                i0 -= 1
-            while i0 < n - 2 and s_nodes[i0 + 1] <= lo:
-                i0 += 1
+        i0 = interval_of(s_nodes, lo, i0)  # the interval containing lo, as deposit_line_energy
         # the walk of deposit_line_energy (same operations, same order), booking both quantities; an
         # unsigned index (see there)
         i = np.uint64(i0)

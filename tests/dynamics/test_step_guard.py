@@ -296,3 +296,21 @@ def test_a_users_step_keeps_the_vertical_tracks_modes():
     finally:
         auto.mbs.Reset()
         user.mbs.Reset()
+
+
+def test_guard_kernels_run_without_jit():
+    # the pure-Python bodies (what NUMBA_DISABLE_JIT=1 runs) give what the compiled kernels give
+    from railwear.dynamics import _step_guard_kernels as GK
+
+    rng = np.random.default_rng(7)
+    n, a, b = rng.uniform(0.0, 9e4, (5, 2)), rng.uniform(3e-3, 8e-3, (5, 2)), rng.uniform(3e-3, 8e-3, (5, 2))
+    n[0, 1] = 0.0
+    xi, eta, phi = rng.normal(0, 2e-3, (5, 2)), rng.normal(0, 2e-3, (5, 2)), rng.normal(0, 0.5, (5, 2))
+    for kernel, args in ((GK.wheel_creep_sums, (n, a, b, G, NU)),
+                         (GK.wheel_creep_tangents, (n, a, b, xi, eta, phi, 0.4, G, NU, 40.0, 8, 8, 0.0,
+                                                    np.empty((8, 8)), np.empty((8, 8)), np.empty((8, 8)),
+                                                    np.empty(8), np.empty(4), np.empty(3)))):
+        jit, py = (np.empty(5), np.empty(5)), (np.empty(5), np.empty(5))
+        kernel(*args, *jit)
+        kernel.py_func(*args, *py)
+        assert np.allclose(jit, py, rtol=1e-12, atol=0.0) and np.all(np.isfinite(jit))
