@@ -160,8 +160,8 @@ def step_rate_model(rates_at: Callable[..., dict], f11: float, f22: float, param
 
 
 def rk4_real_amplification(x):
-    """|R(−x)| of classical RK4 for a real mode with λh = −x (x ≥ 0): |1 − x + x²/2 − x³/6 + x⁴/24|, which
-    is 1 at x = 0 and at x = 2.785 and below 1 between (Hairer & Wanner, Solving ODEs II, fig. IV.2.1)."""
+    """|R(−x)| of classical RK4 for a real mode with λh = −x (x ≥ 0): |1 − x + x²/2 − x³/6 + x⁴/24|,
+    which is 1 at x = 0 and at x = 2.785 and below 1 between (Hairer & Wanner, Solving ODEs II, fig. IV.2.1)."""
     x = np.asarray(x, dtype=float)
     return np.abs(1.0 - x + x * x / 2.0 - x**3 / 6.0 + x**4 / 24.0)
 

@@ -49,8 +49,8 @@ def test_rk4_amplification_is_rk4_of_the_exponential():
 
 
 def test_rk4_amplification_on_the_imaginary_axis():
-    # |R(iy)|² = 1 − y⁶/72 + y⁸/576 (R the degree-4 Taylor polynomial of e^z, z = iy): 1 at 2√2 (Hairer & Wanner II,
-    # fig. IV.2.1), the complex polynomial evaluated directly elsewhere
+    # |R(iy)|² = 1 − y⁶/72 + y⁸/576 (R the degree-4 Taylor polynomial of e^z, z = iy): 1 at 2√2
+    # (Hairer & Wanner II, fig. IV.2.1), the complex polynomial evaluated directly elsewhere
     y = np.linspace(0.1, 3.5, 35)
     z = 1j * y
     assert np.allclose(sg.rk4_imaginary_amplification(y), np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24), rtol=1e-13)
@@ -206,7 +206,8 @@ def test_single_wheelset_runs_are_checked(monkeypatch):
         simulate(model, 0.5, time_step=3.0e-3)
     gone = simulate(model, 1.0, time_step=3.0e-3)  # at 0.81 s it leaves the contact table: the status says so,
     assert gone.status == "left_table_range"  # and the message names the step beside it
-    assert "left the contact table" in gone.message and "beyond RK4's stability limit of the 'vertical Hertz'" in gone.message
+    assert "left the contact table" in gone.message
+    assert "beyond RK4's stability limit of the 'vertical Hertz'" in gone.message
     assert simulate(model, 1.0, time_step=2.0e-3).status == "ok"
     monkeypatch.setattr(sg, "GROWTH_LIMIT", 1.0 + 1e-9)
     with pytest.raises(SimulationError, match="'spin \\(longitudinal creep\\)' mode as the run met it"):
@@ -264,18 +265,20 @@ def test_vehicle_runs_are_checked(monkeypatch):
 
 
 def test_reduced_wheelset_runs_are_checked():
-    # the reduced model's default step (4 ms, the yaw suspension spring at 0.4 of its limit) passes; at 12 ms
-    # that spring is beyond 2√2 at the static state
+    # the reduced model's default step is 4 ms (the yaw suspension spring at 0.4 of its limit; its default
+    # runs pass the guard in tests/dynamics/test_reduced.py); at 16 ms that spring is 1.34 × beyond 2√2 at
+    # the static state
     import dataclasses
 
     import railwear
     from railwear.dynamics import simulate
 
-    m = railwear.load_model(MODELS / "s1002_60e1_tangent.toml")
+    m = railwear.load_model(MODELS / "quick.toml")
     m = dataclasses.replace(m, simulation=dataclasses.replace(m.simulation, wheelset_model="reduced"))
-    assert simulate(m, 0.5).status == "ok"
-    with pytest.raises(SimulationError, match="reduced wheelset simulation: the RK44 step 12 ms is beyond RK4's"):
-        simulate(m, 0.5, time_step=0.012)
+    expected = ("reduced wheelset simulation: the RK44 step 16 ms is beyond RK4.s stability limit of the .yaw "
+                "suspension spring. mode at the static state \\(1.34 ×")
+    with pytest.raises(SimulationError, match=expected):
+        simulate(m, 0.1, time_step=0.016)
 
 
 def test_a_users_step_keeps_the_vertical_tracks_modes():
