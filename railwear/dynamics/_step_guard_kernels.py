@@ -11,7 +11,9 @@ from railwear.contact._kernels import fastsim_kernel, flexibility_kernel, kalker
 
 # central-difference step of the creepage for the FASTSIM tangent: this fraction of the patch's largest
 # translational creepage, and at least TANGENT_FLOOR (FASTSIM's force is linear below saturation, so any
-# step gives the exact tangent there)
+# step gives the exact tangent there). Central differences err by O((d/ξ)²) ≈ 1e-6 of the tangent where the
+# force curve is smooth, while the round-off of F/d stays near 1e-16/1e-3 = 1e-13 relative; checked against
+# the public fastsim in tests/dynamics/test_step_guard.py (linear range 1e-9, full slip 5 %)
 TANGENT_RELATIVE_STEP = 1.0e-3
 TANGENT_FLOOR = 1.0e-7
 

@@ -29,7 +29,7 @@ import math
 
 import numba
 
-from ._deposit import deposit_line_energy
+from ._deposit import deposit_line_energy, interval_of
 
 TWO_PI = 2.0 * math.pi
 KEYS_A = -0.5  # Keys' cubic convolution parameter (the third-order choice; Keys 1981, IEEE TASSP 29:1153)
@@ -116,15 +116,7 @@ def surface_at_contact(dev, side, s_nodes, s_c, sigma, angle, spin, x_c, r_c, ro
         i = n - 2
         w = 1.0
     else:
-        lo = 0
-        hi = n - 1
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            if s_nodes[mid] <= s_c:
-                lo = mid
-            else:
-                hi = mid
-        i = lo
+        i = interval_of(s_nodes, s_c, -1)  # the interval holding s_c (binary search)
         w = (s_c - s_nodes[i]) / (s_nodes[i + 1] - s_nodes[i])
     v0, d0 = _row_at(dev[side, i], tau)
     v1, d1 = _row_at(dev[side, i + 1], tau)
@@ -165,15 +157,7 @@ def booked_node_range(s_nodes, s_lo, s_hi):
     of its intervals, from the one containing lo to the first node at or above hi, and the end nodes only
     when it reaches beyond them."""
     n = s_nodes.shape[0]
-    i_lo = 0
-    if s_lo > s_nodes[0]:
-        i1 = n - 1
-        while i1 - i_lo > 1:
-            mid = (i_lo + i1) // 2
-            if s_nodes[mid] <= s_lo:
-                i_lo = mid
-            else:
-                i1 = mid
+    i_lo = interval_of(s_nodes, s_lo, -1) if s_lo > s_nodes[0] else 0
     i_hi = n - 1
     if s_hi < s_nodes[n - 1]:
         i0 = 0
