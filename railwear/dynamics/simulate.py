@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from railwear._threads import with_single_threaded_blas
 from . import _kernels as K
 from .inputs import dual_lengths
 from .deposit_spec import ledger_flag
@@ -197,7 +198,10 @@ class _Recorder:
             if self.follow:
                 self._follow_line(xg + 0.5 * self.h * vg, q_all)
             if self.k % self.every == 0:
-                q, qd = self._body(q_all, qd_all)
+                # views: Exudyn hands out fresh arrays of its own (owndata) at every call, nothing else
+                # writes into them, so the row and a failure's record need no copy of their own
+                i = self.i_body
+                q, qd = q_all[i:i + 6], qd_all[i:i + 6]
                 if self.tap is None:
                     self.sample(t_state, q, qd, xg, vg)
                 else:
@@ -223,6 +227,7 @@ class _Recorder:
             self._evaluate_into(self.row - 1, q, qd, t_state)
 
 
+@with_single_threaded_blas
 def simulate(model, duration: float, *, load_case=None, state: SimulationState | None = None,
              wheel_profiles=None, rail_profiles=None, table=None, irregularity=None,
              time_step: float | None = None, output_interval: float | None = None,
@@ -352,6 +357,7 @@ class Simulation:
         """[s] the pinned RK44 step (NaN for the models rebuilt per chunk)."""
         return self.system.step.time_step if self.system is not None else float("nan")
 
+    @with_single_threaded_blas
     def advance(self, duration: float, *, solution_file: str | Path | None = None,
                 solution_interval: float | None = None,
                 energy_window: tuple[float, float] | None = None) -> SimulationResult:

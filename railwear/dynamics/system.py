@@ -20,6 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from railwear._threads import with_single_threaded_blas
 from railwear.geometry._layout import NFIELD, POS_Z
 from railwear.geometry.track import TAPE_CIRCLE_FROM_FLANGE_BACK
 
@@ -199,6 +200,7 @@ def initial_equilibrium(tp: TrackPoint, speed: float, y_rel: float, yaw_rel: flo
     return q, A, v, A.T @ w_global
 
 
+@with_single_threaded_blas
 def build_system(model, *, duration: float, load_case=None, state: SimulationState | None = None,
                  wheel_profiles=None, rail_profiles=None, table=None, irregularity=None,
                  time_step: float | None = None, safety: float = DEFAULT_SAFETY,

@@ -52,9 +52,13 @@ class TaskFailure:
 
 
 def _call(fn: Callable, shared: Any, item: Any, capture: bool):
-    """Run one task (module level, so that a fork pool and Dask pickle it by reference)."""
+    """Run one task (module level, so that a fork pool and Dask pickle it by reference), with one BLAS
+    thread (railwear._threads: the same numbers on every executor and machine)."""
+    from railwear._threads import single_threaded_blas
+
     try:
-        return fn(item) if shared is None else fn(shared, item)
+        with single_threaded_blas():
+            return fn(item) if shared is None else fn(shared, item)
     except Exception as exc:  # noqa: BLE001 - handed back to the caller, who decides
         if capture:
             return TaskFailure(exc)

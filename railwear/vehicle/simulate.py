@@ -7,6 +7,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from railwear._threads import with_single_threaded_blas
 from railwear.dynamics import _kernels as K
 from railwear.dynamics import _vehicle_kernels as VK
 from railwear.dynamics.inputs import dual_lengths
@@ -153,6 +154,7 @@ class VehicleResult:
                        wheel_patch_energy=None if self.wheel_patch_energy is None else self.wheel_patch_energy[order])
 
 
+@with_single_threaded_blas
 def simulate_vehicle(model, duration: float, *, curve=None, load_case=None, state: VehicleState | None = None,
                      output_interval: float | None = None, energy_window=None, solution_file=None,
                      solution_interval: float | None = None, **build_options) -> VehicleResult:

@@ -9,6 +9,7 @@ on the model, the step index and the profiles.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 import time
@@ -20,6 +21,7 @@ from railwear.wear import _adapters as adapters
 from railwear.wear.batch_means import (CONFIDENCE, batch_standard_error, projected_halfwidth,  # noqa: F401
                                      relative_halfwidth, trapezoid)
 from railwear.wear.case_model import case_model
+from railwear.wear.worker_warmup import warm_workers
 
 __all__ = ["CaseAverage", "AveragingWarning", "average_case", "average_change", "average_all", "step_seed",
            "realisation_seed", "WORKERS_ENV", "batch_standard_error", "relative_halfwidth", "projected_halfwidth"]
@@ -527,8 +529,9 @@ def average_all(model, step: int, profiles, tables, *, executor=None) -> list[Ca
     cluster at the address in the environment variable ``RAILWEAR_SCHEDULER``, and without either the
     default: each case in a forked worker process that ends after the case (``maxtasksperchild=1``),
     on up to two cores, so that whatever the simulation keeps in memory is returned to the system when
-    the worker exits and the driver's memory does not grow with the number of simulated time steps.
-    ``RAILWEAR_WORKERS=0`` runs them in this process. The numbers are the same on every executor: each
+    the worker exits and the driver's memory does not grow with the number of simulated time steps (before
+    the first fork this process runs the first case for a few steps, so that every worker inherits the loaded
+    kernels: railwear.wear.worker_warmup). ``RAILWEAR_WORKERS=0`` runs them in this process. The numbers are the same on every executor: each
     case is deterministic (its seed comes from the model, the case and the step) and the results come back
     in the order of the model's load cases."""
     from railwear.sweep.executors import current_load_case_executor
@@ -536,7 +539,7 @@ def average_all(model, step: int, profiles, tables, *, executor=None) -> list[Ca
     cases = list(model.load_cases)
     chosen = executor if executor is not None else current_load_case_executor()
     if chosen is None:
-        chosen = _default_executor(len(cases))
+        chosen = _default_executor(len(cases), preload=functools.partial(warm_workers, model, step, profiles, tables))
     return chosen.map(_case_task, cases, shared=(model, step, profiles, tables))
 
 
@@ -546,11 +549,13 @@ def _case_task(shared, case) -> CaseAverage:
     return average_case(model, case, step, profiles, tables)
 
 
-def _default_executor(n_cases: int):
-    """The fork pool of :func:`_workers` processes, or this process (``RAILWEAR_WORKERS=0``, no fork)."""
+def _default_executor(n_cases: int, preload=None):
+    """The fork pool of :func:`_workers` processes, or this process (``RAILWEAR_WORKERS=0``, no fork).
+    ``preload`` runs in this process before the pool forks (default: import the dynamics; the wear step's
+    is :func:`railwear.wear.worker_warmup.warm_workers`, which also loads the kernels once)."""
     from railwear.sweep.executors import ForkPoolExecutor, InProcessExecutor
 
     workers = _workers(n_cases)
     if workers == 0 or not ForkPoolExecutor.available():
         return InProcessExecutor()
-    return ForkPoolExecutor(workers, preload=adapters.preload_dynamics)
+    return ForkPoolExecutor(workers, preload=preload or adapters.preload_dynamics)

@@ -51,6 +51,7 @@ from typing import Callable
 
 import numpy as np
 
+from railwear._threads import single_threaded_blas
 from railwear.wear import _adapters as adapters
 from railwear.wear import all_wheelsets
 from railwear.wear import folder
@@ -163,7 +164,8 @@ def predict(model, out_dir, resume: bool = False, progress: Callable[[dict], Non
     check_line(model)  # on the design line (also on reading the model file; here for a model changed in Python)
     if _surface_mode(model) is not None:  # issue 11: [roundness] mode = "surface" (single wheelset, explicit)
         _surface_mode(model).check_surface_model(model)
-    with folder.open_results(out_dir, model, resume=resume, overwrite=overwrite, repair_folder=repair) as run:
+    with folder.open_results(out_dir, model, resume=resume, overwrite=overwrite, repair_folder=repair) as run, \
+            single_threaded_blas():  # the same numbers on every machine, no spinning BLAS threads (issue 13)
         return _predict(model, run, progress)
 
 

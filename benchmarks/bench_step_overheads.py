@@ -1,0 +1,139 @@
+"""Benchmark: two fixed costs of a wear step, switched off and on, side by side (issue 13):
+
+- the driver's warm-up before the fork pool forks the load-case workers (railwear/wear/worker_warmup.py):
+  without it every worker loads the dynamics' Numba kernels from the disk cache on its first simulation;
+- one BLAS thread in the simulations and the driver (railwear/_threads.py): without it idle OpenBLAS
+  threads spin after each BLAS call on the other core.
+
+Each round runs the same short prediction (models/s1002_60e1_tangent.toml to ``--km``, default 800 km:
+four steps) three times, each in a fresh Python process, one after the other so that all see the same
+machine load: "before" (neither), "warm-up" (the warm-up only) and "both" (as railwear runs). Printed per
+round: the simulation wall time summed over the steps (timings.csv), the CPU time of the driver and all
+its workers (resource.getrusage, self + children), and the ratios before / both. The runs' results are
+compared too (the worn profiles, removed areas, depths, energies and conicity of every step, relative to
+each field's largest value): "before" and "warm-up" must be equal (the warm-up changes no number), and
+"both" differs from them at most at round-off (one BLAS thread: railwear/_threads.py), which is printed.
+
+    .venv/bin/python benchmarks/bench_step_overheads.py [--km KM] [--rounds N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+MODEL = ROOT / "models" / "s1002_60e1_tangent.toml"
+
+
+def child(mode: str, km: float, out: str) -> None:
+    """One prediction in this process; prints one JSON line of timings."""
+    import dataclasses
+
+    import railwear
+    import railwear.wear
+    from railwear.wear import _adapters, averaging
+
+    if mode == "before":  # the fork pool's preload as before the warm-up: imports only
+        averaging.warm_workers = lambda model, step, profiles, tables: _adapters.preload_dynamics()
+    if mode in ("before", "warm-up"):  # BLAS with its own thread count, as before
+        import contextlib
+
+        import railwear._threads as threads
+        from railwear.wear import driver
+
+        threads.single_threaded_blas = driver.single_threaded_blas = contextlib.nullcontext
+    model = railwear.load_model(MODEL)
+    model = dataclasses.replace(model, wear=dataclasses.replace(model.wear, target_distance_km=km))
+    t0 = time.perf_counter()
+    railwear.wear.predict(model, out)
+    wall = time.perf_counter() - t0
+    with open(Path(out) / "timings.csv", newline="") as f:
+        sim = sum(float(r["simulation_time_s"]) for r in csv.DictReader(f) if r["simulation_time_s"])
+    ru_s, ru_c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = ru_s.ru_utime + ru_s.ru_stime + ru_c.ru_utime + ru_c.ru_stime
+    print(json.dumps({"wall": wall, "sim": sim, "cpu": cpu}))
+
+
+def _run(mode: str, km: float, out: Path) -> dict:
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    p = subprocess.run([sys.executable, __file__, "--child", mode, "--km", str(km), "--out", str(out)],
+                       capture_output=True, text=True, env=env, check=False)
+    if p.returncode != 0:
+        raise SystemExit(f"{mode} run failed:\n{p.stderr[-2000:]}")
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+#: the step arrays compared: the worn profiles and what the step removed and dissipated (the diagnostics that
+#: are themselves round-off, such as the energy ledger's error, are not: their relative change is noise)
+COMPARED = ("points_left", "points_right", "depth", "removed_area", "dissipated_energy", "distance_m",
+            "conicity_curve", "rate")
+
+
+def _difference(a: Path, b: Path) -> float:
+    """Largest difference between two results folders relative to the field's largest value, over the
+    step arrays :data:`COMPARED` of every step (0.0: bit for bit the same; inf: shapes or steps differ)."""
+    worst = 0.0
+    steps = sorted(p.name for p in (a / "steps").glob("*.npz"))
+    if steps != sorted(p.name for p in (b / "steps").glob("*.npz")):
+        return float("inf")
+    for name in steps:
+        x, y = np.load(a / "steps" / name), np.load(b / "steps" / name)
+        for k in COMPARED:
+            if k not in x.files:
+                continue
+            u, v = np.asarray(x[k], dtype=float), np.asarray(y[k], dtype=float)
+            if u.shape != v.shape or not np.array_equal(np.isfinite(u), np.isfinite(v)):
+                return float("inf")
+            ok = np.isfinite(u)
+            if ok.any():
+                scale = max(float(np.max(np.abs(u[ok]))), 1e-300)
+                worst = max(worst, float(np.max(np.abs(u[ok] - v[ok]))) / scale)
+    return worst
+
+
+MODES = ("before", "warm-up", "both")
+
+
+def main(km: float, rounds: int) -> None:
+    print(f"load average at start: {os.getloadavg()}  (nominal model to {km:g} km; per round: "
+          + ", ".join(MODES) + ")")
+    print(f"{'round':>5} " + " ".join(f"{'sim wall ' + m:>16}" for m in MODES) + f" {'ratio':>6} "
+          + " ".join(f"{'CPU ' + m:>12}" for m in MODES) + f" {'ratio':>6}  results: warm-up vs before, both vs before")
+    ratios = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(rounds):
+            dirs = {m: Path(tmp) / f"{m}{r}" for m in MODES}
+            res = {m: _run(m, km, dirs[m]) for m in MODES}
+            d_warm = _difference(dirs["before"], dirs["warm-up"])
+            d_both = _difference(dirs["before"], dirs["both"])
+            ratios.append((res["before"]["sim"] / res["both"]["sim"], res["before"]["cpu"] / res["both"]["cpu"]))
+            print(f"{r + 1:>5} " + " ".join(f"{res[m]['sim']:>15.2f}s" for m in MODES) + f" {ratios[-1][0]:>6.2f} "
+                  + " ".join(f"{res[m]['cpu']:>11.1f}s" for m in MODES) + f" {ratios[-1][1]:>6.2f}  "
+                  f"{'equal' if d_warm == 0.0 else f'{d_warm:.1e}'}, {'equal' if d_both == 0.0 else f'{d_both:.1e}'}")
+    med = np.median(np.array(ratios), axis=0)
+    print(f"median ratio before / both: simulation wall {med[0]:.2f}, CPU {med[1]:.2f}")
+    print(f"load average at end: {os.getloadavg()}")
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--km", type=float, default=800.0, help="mileage of each prediction [km]")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds of the three runs")
+    ap.add_argument("--child", choices=MODES, help=argparse.SUPPRESS)
+    ap.add_argument("--out", help=argparse.SUPPRESS)
+    a = ap.parse_args()
+    if a.child:
+        child(a.child, a.km, a.out)
+    else:
+        main(a.km, a.rounds)

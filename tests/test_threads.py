@@ -1,0 +1,88 @@
+"""railwear._threads: one BLAS thread inside railwear's computations, restored after (issue 13). The
+limit is observed from inside the code it wraps (threadpoolctl's own report), on whatever BLAS the
+installed NumPy and SciPy carry."""
+
+from __future__ import annotations
+
+import numpy as np
+from threadpoolctl import threadpool_info, threadpool_limits
+
+import railwear
+from railwear._threads import single_threaded_blas, with_single_threaded_blas
+from railwear.sweep import InProcessExecutor
+
+
+def _blas_threads() -> list[int]:
+    import scipy.linalg  # noqa: F401 - SciPy's own OpenBLAS is loaded with it
+
+    return [lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"]
+
+
+def test_a_block_runs_with_one_blas_thread_and_the_limit_is_restored():
+    with threadpool_limits(limits=2, user_api="blas"):
+        before = _blas_threads()
+        assert before, "no BLAS library found: NumPy without BLAS?"
+        with single_threaded_blas():
+            assert _blas_threads() == [1] * len(before)
+            with single_threaded_blas():  # nests
+                assert _blas_threads() == [1] * len(before)
+            assert _blas_threads() == [1] * len(before)
+        assert _blas_threads() == before
+
+
+def test_the_decorator_keeps_the_function_and_limits_its_call():
+    @with_single_threaded_blas
+    def inside(x):
+        """doc"""
+        return x, _blas_threads()
+
+    assert inside.__name__ == "inside" and inside.__doc__ == "doc"
+    with threadpool_limits(limits=2, user_api="blas"):
+        outer = _blas_threads()
+        value, seen = inside(3)
+        assert value == 3 and set(seen) == {1}
+        assert _blas_threads() == outer  # restored
+
+
+def test_every_executor_task_runs_with_one_blas_thread():
+    with threadpool_limits(limits=2, user_api="blas"):
+        seen = InProcessExecutor().map(lambda item: (item, _blas_threads()), [7, 8])
+    assert [s[0] for s in seen] == [7, 8]
+    assert all(set(s[1]) == {1} for s in seen)
+
+
+def test_the_simulation_builds_and_runs_with_one_blas_thread(monkeypatch):
+    """The irregularity's sum of cosines (a BLAS matrix-vector product) is the simulation's one BLAS call:
+    it runs with one thread whatever the caller's limit."""
+    from railwear.dynamics import system
+
+    seen = []
+    real = system.sample_irregularity
+
+    def spy(*args, **kwargs):
+        seen.append(_blas_threads())
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(system, "sample_irregularity", spy)
+    model = railwear.load_model(__import__("pathlib").Path(__file__).resolve().parents[1] / "models" / "quick.toml")
+    with threadpool_limits(limits=2, user_api="blas"):
+        res = railwear.dynamics.simulate(model, 0.003)
+    assert seen and all(set(s) == {1} for s in seen)
+    assert np.all(np.isfinite(res.lateral_shift))
+
+
+def test_the_track_of_a_simulation_is_the_same_whatever_the_callers_blas_threads():
+    """Fails before railwear/_threads.py: OpenBLAS splits the irregularity's matrix-vector product between
+    its threads, and the rows after the split were summed in another order, so the track (and every number
+    after it) differed in the last bits between a caller with one BLAS thread (a Dask worker: its nanny
+    sets one) and one with two (a 2-core machine's default). 9.5 s is the wear step's horizon of the
+    bundled models (settling 0.5 + at most 8 + one chunk); its 4,106 rows split unevenly."""
+    from railwear.dynamics import build_system
+
+    model = railwear.load_model(__import__("pathlib").Path(__file__).resolve().parents[1] / "models" / "quick.toml")
+    tracks = []
+    for threads in (1, 2):
+        with threadpool_limits(limits=threads, user_api="blas"):
+            tracks.append(np.array(build_system(model, duration=9.5).irregularity.values))
+    assert tracks[0].shape[0] > 4000
+    np.testing.assert_array_equal(tracks[0], tracks[1])

@@ -1,0 +1,90 @@
+"""railwear.wear.worker_warmup: the driver simulates the first load case for a few steps before the fork
+pool forks the workers, once per process and kind of dynamics; it changes no number (issue 13)."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import railwear
+from railwear.wear import _adapters as adapters
+from railwear.wear import averaging, driver, worker_warmup
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _two_cases():
+    base = railwear.load_model(REPO / "models" / "quick.toml")
+    cases = (railwear.model.LoadCase(name="out", share=0.5, seed=11),
+             railwear.model.LoadCase(name="back", share=0.5, seed=12, direction="reverse", friction=0.3))
+    model = dataclasses.replace(base, load_cases=cases)
+    profiles = adapters.initial_wheel_profiles(model)
+    return model, profiles, driver._tables(model, profiles, True)
+
+
+@pytest.fixture
+def fresh(monkeypatch):
+    """A process that has warmed nothing yet."""
+    monkeypatch.setattr(worker_warmup, "_WARMED", set())
+
+
+def test_the_warm_up_simulates_once_per_kind_of_dynamics(fresh, monkeypatch):
+    model, profiles, tables = _two_cases()
+    runs = []
+    real = averaging._case_runner
+
+    def spy(case_model, horizon, *args, **kw):
+        runner = real(case_model, horizon, *args, **kw)
+        real_advance = runner.advance
+        runner.advance = lambda duration: runs.append((horizon, duration, kw["load_case"].seed)) or real_advance(duration)
+        return runner
+
+    monkeypatch.setattr(averaging, "_case_runner", spy)
+    assert worker_warmup.warm_workers(model, 3, profiles, tables) is True
+    assert worker_warmup.warm_workers(model, 4, profiles, tables) is False  # warm already
+    assert len(runs) == 1
+    horizon, duration, seed = runs[0]
+    assert duration == worker_warmup.WARM_UP_S and horizon >= duration
+    assert seed == averaging.step_seed(11, 3)  # the first case's own seed of this step
+    reduced = dataclasses.replace(model, simulation=dataclasses.replace(model.simulation, wheelset_model="reduced"))
+    assert worker_warmup.warm_up_key(reduced) != worker_warmup.warm_up_key(model)
+    assert worker_warmup.warm_workers(reduced, 3, profiles, tables) is True  # another kind: its own warm-up
+
+
+def test_the_fork_pool_with_the_warm_up_gives_the_numbers_of_this_process(fresh, monkeypatch):
+    model, profiles, tables = _two_cases()
+    warmed = []
+    real = worker_warmup.warm_workers
+    monkeypatch.setattr(averaging, "warm_workers", lambda *a: warmed.append(real(*a)))
+    monkeypatch.setenv(averaging.WORKERS_ENV, "2")
+    pool = averaging.average_all(model, 1, profiles, tables)
+    assert warmed == [True]
+    monkeypatch.setenv(averaging.WORKERS_ENV, "0")
+    here = averaging.average_all(model, 1, profiles, tables)
+    assert warmed == [True]  # in this process: no fork, no warm-up
+    for a, b in zip(pool, here):
+        for f in dataclasses.fields(a):
+            if f.name != "wall_time_s":
+                np.testing.assert_array_equal(getattr(a, f.name), getattr(b, f.name), err_msg=f.name)
+
+
+def test_a_failing_warm_up_hides_nothing_and_a_stand_in_is_not_warmed(fresh, monkeypatch):
+    model, profiles, tables = _two_cases()
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("no system")
+
+    monkeypatch.setattr(averaging, "_case_runner", broken)
+    assert worker_warmup.warm_workers(model, 1, profiles, tables) is False  # the step goes on unwarmed
+    monkeypatch.setattr(worker_warmup, "_WARMED", set())
+    monkeypatch.setattr(averaging, "_case_runner", lambda *a, **k: None)  # a stand-in dynamics
+    assert worker_warmup.warm_workers(model, 1, profiles, tables) is False
+    # the failure itself is the case's to report, in its worker, with the step and the case named
+    monkeypatch.setattr(worker_warmup, "_WARMED", set())
+    monkeypatch.setenv(averaging.WORKERS_ENV, "0")
+    monkeypatch.setattr(averaging, "_case_runner", broken)
+    with pytest.raises(RuntimeError, match="no system"):
+        averaging.average_all(model, 1, profiles, tables)
