@@ -14,7 +14,10 @@ compared too (the worn profiles, removed areas, depths, energies and conicity of
 each field's largest value): "before" and "warm-up" must be equal (the warm-up changes no number), and
 "both" differs from them at most at round-off (one BLAS thread: railwear/_threads.py), which is printed.
 
-    .venv/bin/python benchmarks/bench_step_overheads.py [--km KM] [--rounds N]
+First, in this process: the nominal ``simulate`` of 4 s alternately without and with the BLAS limit (CPU
+time counts every thread of the process, so spinning BLAS threads show as CPU / wall > 1).
+
+    .venv/bin/python benchmarks/bench_step_overheads.py [--km KM] [--rounds N] [--alternations N]
 """
 
 from __future__ import annotations
@@ -105,7 +108,40 @@ def _difference(a: Path, b: Path) -> float:
 MODES = ("before", "warm-up", "both")
 
 
-def main(km: float, rounds: int) -> None:
+def simulate_ab(alternations: int) -> None:
+    """The nominal ``simulate`` of 4 s (table prebuilt) in this process, alternately without and with the
+    BLAS limit: CPU (all threads of the process) and wall time per run, the least of each and their ratio."""
+    import contextlib
+    import time
+
+    import railwear
+    import railwear._threads as threads
+    from railwear.dynamics import simulate
+    from railwear.wear import _adapters
+
+    model = railwear.load_model(MODEL)
+    table = _adapters.build_table(model, _adapters.initial_wheel_profiles(model))
+    simulate(model, 0.05, table=table)  # compile / load the kernels
+    real = threads.single_threaded_blas
+    rows = {"without": [], "with": []}
+    for _ in range(alternations):
+        for mode in rows:
+            threads.single_threaded_blas = contextlib.nullcontext if mode == "without" else real
+            c, w = time.process_time(), time.perf_counter()
+            simulate(model, 4.0, table=table)
+            rows[mode].append((time.process_time() - c, time.perf_counter() - w))
+    threads.single_threaded_blas = real
+    print(f"nominal simulate 4 s, table prebuilt, {alternations} alternations in one process (least of each):")
+    for mode, r in rows.items():
+        cpu, wall = min(c for c, _ in r), min(w for _, w in r)
+        print(f"  {mode:>7} the BLAS limit: {4.0 / cpu:6.2f} sim s / CPU s, {4.0 / wall:6.2f} sim s / wall s  "
+              f"(CPU / wall {np.median([c / w for c, w in r]):.2f})")
+    ratio = min(c for c, _ in rows["without"]) / min(c for c, _ in rows["with"])
+    print(f"  CPU ratio without / with: {ratio:.2f}")
+
+
+def main(km: float, rounds: int, alternations: int) -> None:
+    simulate_ab(alternations)
     print(f"load average at start: {os.getloadavg()}  (nominal model to {km:g} km; per round: "
           + ", ".join(MODES) + ")")
     print(f"{'round':>5} " + " ".join(f"{'sim wall ' + m:>16}" for m in MODES) + f" {'ratio':>6} "
@@ -121,8 +157,9 @@ def main(km: float, rounds: int) -> None:
             print(f"{r + 1:>5} " + " ".join(f"{res[m]['sim']:>15.2f}s" for m in MODES) + f" {ratios[-1][0]:>6.2f} "
                   + " ".join(f"{res[m]['cpu']:>11.1f}s" for m in MODES) + f" {ratios[-1][1]:>6.2f}  "
                   f"{'equal' if d_warm == 0.0 else f'{d_warm:.1e}'}, {'equal' if d_both == 0.0 else f'{d_both:.1e}'}")
-    med = np.median(np.array(ratios), axis=0)
-    print(f"median ratio before / both: simulation wall {med[0]:.2f}, CPU {med[1]:.2f}")
+    if ratios:
+        med = np.median(np.array(ratios), axis=0)
+        print(f"median ratio before / both: simulation wall {med[0]:.2f}, CPU {med[1]:.2f}")
     print(f"load average at end: {os.getloadavg()}")
 
 
@@ -130,10 +167,11 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--km", type=float, default=800.0, help="mileage of each prediction [km]")
     ap.add_argument("--rounds", type=int, default=3, help="rounds of the three runs")
+    ap.add_argument("--alternations", type=int, default=4, help="simulate runs without / with the BLAS limit")
     ap.add_argument("--child", choices=MODES, help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.child:
         child(a.child, a.km, a.out)
     else:
-        main(a.km, a.rounds)
+        main(a.km, a.rounds, a.alternations)
