@@ -73,6 +73,28 @@ def stop_and_resume():
     return run
 
 
+@pytest.fixture
+def two_load_cases():
+    """``make()`` → (model, initial wheel profiles, step tables) of models/quick.toml with two load cases,
+    "out" (seed 11) and "back" (seed 12, reverse, friction 0.3): one wear step's collective on an executor."""
+
+    def make():
+        import dataclasses
+
+        import railwear
+        from railwear.wear import _adapters as adapters
+        from railwear.wear import driver
+
+        base = railwear.load_model(REPO / "models" / "quick.toml")
+        cases = (railwear.model.LoadCase(name="out", share=0.5, seed=11),
+                 railwear.model.LoadCase(name="back", share=0.5, seed=12, direction="reverse", friction=0.3))
+        model = dataclasses.replace(base, load_cases=cases)
+        profiles = adapters.initial_wheel_profiles(model)
+        return model, profiles, driver._tables(model, profiles, True)
+
+    return make
+
+
 def pytest_terminal_summary(terminalreporter):
     """The bad-input suite (tests/test_bad_inputs.py, issue 15) reports how many inputs it tried."""
     outcome = {}

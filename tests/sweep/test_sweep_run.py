@@ -24,7 +24,6 @@ import railwear
 from railwear.sweep import DaskExecutor, InProcessExecutor, load_case_executor
 from railwear.sweep import table as tables
 from railwear.wear import averaging, driver
-from railwear.wear import _adapters as adapters
 
 REPO = Path(__file__).resolve().parents[2]
 QUICK_SWEEP = REPO / "models" / "sweeps" / "quick.toml"
@@ -140,24 +139,15 @@ def test_a_killed_sweep_resumes_to_the_same_table(in_process, tmp_path):
     assert (out / "combined.csv").read_bytes() == (here / "combined.csv").read_bytes()
 
 
-def _two_cases():
-    base = railwear.load_model(REPO / "models" / "quick.toml")
-    cases = (railwear.model.LoadCase(name="out", share=0.5, seed=11),
-             railwear.model.LoadCase(name="back", share=0.5, seed=12, direction="reverse", friction=0.3))
-    model = dataclasses.replace(base, load_cases=cases)
-    profiles = adapters.initial_wheel_profiles(model)
-    return model, profiles, driver._tables(model, profiles, True)
-
-
 def _same(a, b):
     for f in dataclasses.fields(a):
         if f.name != "wall_time_s":
             np.testing.assert_array_equal(getattr(a, f.name), getattr(b, f.name), err_msg=f.name)
 
 
-def test_load_cases_through_dask_equal_the_fork_pool(cluster, monkeypatch):
+def test_load_cases_through_dask_equal_the_fork_pool(cluster, monkeypatch, two_load_cases):
     monkeypatch.setenv(averaging.WORKERS_ENV, "2")
-    model, profiles, step_tables = _two_cases()
+    model, profiles, step_tables = two_load_cases()
     pool = averaging.average_all(model, 1, profiles, step_tables)  # the default: the fork pool
     dask = averaging.average_all(model, 1, profiles, step_tables, executor=cluster)
     assert [c.name for c in dask] == ["out", "back"]
@@ -166,7 +156,7 @@ def test_load_cases_through_dask_equal_the_fork_pool(cluster, monkeypatch):
     assert not np.array_equal(pool[0].line_power, pool[1].line_power)  # two different cases
 
 
-def test_average_all_takes_the_executor_of_the_context(monkeypatch):
+def test_average_all_takes_the_executor_of_the_context(monkeypatch, two_load_cases):
     calls = []
 
     class Recording(InProcessExecutor):
@@ -175,7 +165,7 @@ def test_average_all_takes_the_executor_of_the_context(monkeypatch):
             return super().map(fn, items, **kwargs)
 
     monkeypatch.setattr(averaging, "average_case", lambda model, case, step, profiles, tables: case.name)
-    model, profiles, step_tables = _two_cases()
+    model, profiles, step_tables = two_load_cases()
     with load_case_executor(Recording()):
         assert averaging.average_all(model, 3, profiles, step_tables) == ["out", "back"]
     assert calls == [["out", "back"]]
@@ -200,7 +190,7 @@ def test_cli_sweep_resume_of_a_finished_sweep(in_process, tmp_path, capsys):
     assert (out / "combined.csv").read_bytes() == (here / "combined.csv").read_bytes()
 
 
-def test_railwear_scheduler_sends_the_load_cases_to_that_cluster(cluster, monkeypatch):
+def test_railwear_scheduler_sends_the_load_cases_to_that_cluster(cluster, monkeypatch, two_load_cases):
     from railwear.sweep import executors
 
     address = cluster.client.scheduler.address
@@ -211,7 +201,7 @@ def test_railwear_scheduler_sends_the_load_cases_to_that_cluster(cluster, monkey
     assert executors.current_load_case_executor() is chosen  # one connection per process and address
     with load_case_executor(InProcessExecutor()):  # a context wins (a sweep's variants run their cases here)
         assert isinstance(executors.current_load_case_executor(), InProcessExecutor)
-    model, profiles, step_tables = _two_cases()
+    model, profiles, step_tables = two_load_cases()
     routed, original = [], DaskExecutor.map
 
     def record(self, fn, items, **kwargs):

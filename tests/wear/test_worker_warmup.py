@@ -4,25 +4,11 @@ pool forks the workers, once per process and kind of dynamics; it changes no num
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-import railwear
-from railwear.wear import _adapters as adapters
-from railwear.wear import averaging, driver, worker_warmup
-
-REPO = Path(__file__).resolve().parents[2]
-
-
-def _two_cases():
-    base = railwear.load_model(REPO / "models" / "quick.toml")
-    cases = (railwear.model.LoadCase(name="out", share=0.5, seed=11),
-             railwear.model.LoadCase(name="back", share=0.5, seed=12, direction="reverse", friction=0.3))
-    model = dataclasses.replace(base, load_cases=cases)
-    profiles = adapters.initial_wheel_profiles(model)
-    return model, profiles, driver._tables(model, profiles, True)
+from railwear.wear import averaging, worker_warmup
 
 
 @pytest.fixture
@@ -31,8 +17,8 @@ def fresh(monkeypatch):
     monkeypatch.setattr(worker_warmup, "_WARMED", set())
 
 
-def test_the_warm_up_simulates_once_per_kind_of_dynamics(fresh, monkeypatch):
-    model, profiles, tables = _two_cases()
+def test_the_warm_up_simulates_once_per_kind_of_dynamics(fresh, monkeypatch, two_load_cases):
+    model, profiles, tables = two_load_cases()
     runs = []
     real = averaging._case_runner
 
@@ -54,8 +40,8 @@ def test_the_warm_up_simulates_once_per_kind_of_dynamics(fresh, monkeypatch):
     assert worker_warmup.warm_workers(reduced, 3, profiles, tables) is True  # another kind: its own warm-up
 
 
-def test_the_fork_pool_with_the_warm_up_gives_the_numbers_of_this_process(fresh, monkeypatch):
-    model, profiles, tables = _two_cases()
+def test_the_fork_pool_with_the_warm_up_gives_the_numbers_of_this_process(fresh, monkeypatch, two_load_cases):
+    model, profiles, tables = two_load_cases()
     warmed = []
     real = worker_warmup.warm_workers
     monkeypatch.setattr(averaging, "warm_workers", lambda *a: warmed.append(real(*a)))
@@ -71,8 +57,8 @@ def test_the_fork_pool_with_the_warm_up_gives_the_numbers_of_this_process(fresh,
                 np.testing.assert_array_equal(getattr(a, f.name), getattr(b, f.name), err_msg=f.name)
 
 
-def test_a_failing_warm_up_hides_nothing_and_a_stand_in_is_not_warmed(fresh, monkeypatch):
-    model, profiles, tables = _two_cases()
+def test_a_failing_warm_up_hides_nothing_and_a_stand_in_is_not_warmed(fresh, monkeypatch, two_load_cases):
+    model, profiles, tables = two_load_cases()
 
     def broken(*args, **kwargs):
         raise RuntimeError("no system")
