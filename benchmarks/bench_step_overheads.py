@@ -12,7 +12,8 @@ round: the simulation wall time summed over the steps (timings.csv), the CPU tim
 its workers (resource.getrusage, self + children), and the ratios before / both. The runs' results are
 compared too (the worn profiles, removed areas, depths, energies and conicity of every step, relative to
 each field's largest value): "before" and "warm-up" must be equal (the warm-up changes no number), and
-"both" differs from them at most at round-off (one BLAS thread: railwear/_threads.py), which is printed.
+"both" differs from them at most at round-off (printed; with railwear's numbers independent of the BLAS
+thread count since the irregularity's row sums, it is 0 as well).
 
 First, in this process: the nominal ``simulate`` of 4 s alternately without and with the BLAS limit (CPU
 time counts every thread of the process, so spinning BLAS threads show as CPU / wall > 1).
@@ -141,8 +142,9 @@ def simulate_ab(alternations: int) -> None:
 
 
 def main(km: float, rounds: int, alternations: int) -> None:
+    print(f"load average at start: {os.getloadavg()}")
     simulate_ab(alternations)
-    print(f"load average at start: {os.getloadavg()}  (nominal model to {km:g} km; per round: "
+    print(f"load average: {os.getloadavg()}  (nominal model to {km:g} km; per round: "
           + ", ".join(MODES) + ")")
     print(f"{'round':>5} " + " ".join(f"{'sim wall ' + m:>16}" for m in MODES) + f" {'ratio':>6} "
           + " ".join(f"{'CPU ' + m:>12}" for m in MODES) + f" {'ratio':>6}  results: warm-up vs before, both vs before")

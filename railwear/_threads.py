@@ -1,18 +1,22 @@
-"""One BLAS thread inside railwear's computations (issue 13).
+"""One BLAS thread while railwear computes (issue 13).
 
 railwear runs in parallel by processes (the load cases of a wear step, the blocks of a contact table, the
-variants of a sweep), never by threads, and its hot loops are Numba kernels that call no BLAS. The few
-BLAS calls it makes (the irregularity's sum of cosines, NumPy reductions in the profile update) are small,
-yet OpenBLAS starts a thread per core for them, and after each call those threads spin for ≈ 0.13 s on
-the other cores (measured in docs/performance.md, "One BLAS thread"). On the 2-core machine that is
-10–20 % of the CPU time of a simulation, taken from the other worker; and OpenBLAS splits some reductions
-by thread, so the results depended at round-off on the number of cores of the machine (a Dask worker, whose
-nanny sets one thread, and an in-process run differed in the last digits from the third wear step on).
+variants of a sweep), never by threads, and its hot loops are Numba kernels that call no BLAS. The few BLAS
+calls it makes are small matrix-vector products (a contact patch's Gauss weights, the optional smoothing of
+the wear along the arc), yet OpenBLAS starts a thread per core for them, and after each call those threads
+busy-wait for ≈ 0.13 s on the other cores before they sleep (docs/performance.md, "One BLAS thread, and warm
+workers"). On the 2-core machine that took a fifth of the CPU time of a short simulation, on the core the
+other load-case worker needs.
 
-:func:`single_threaded_blas` limits every BLAS library loaded in the process to one thread for the
-duration of a ``with`` block and restores the limits after it (threadpoolctl: it finds OpenBLAS, MKL and
-BLIS whichever NumPy and SciPy carry; see README, "Libraries"). The wear driver, every executor task and
-the wheelset simulation run inside it, so the numbers are the same on every machine and executor.
+:func:`single_threaded_blas` holds every BLAS library loaded in the process (threadpoolctl finds OpenBLAS,
+MKL and BLIS, whichever NumPy and SciPy carry; README, "Libraries") to one thread for the duration of a
+``with`` block and restores the earlier limits after it. The wear driver, every executor task and every
+simulation run inside it.
+
+It is a matter of speed only: railwear's numbers do not depend on the BLAS thread count (the irregularity's
+sums, where they did, are row sums of their own, railwear/dynamics/irregularity.py). So a program that runs
+railwear in several threads at once loses nothing but speed where the limits of overlapping blocks
+interleave (how a BLAS library scopes its thread count, per process or per thread, is its own).
 """
 
 from __future__ import annotations
@@ -25,9 +29,9 @@ __all__ = ["single_threaded_blas", "with_single_threaded_blas"]
 
 @contextlib.contextmanager
 def single_threaded_blas():
-    """Run the block with one thread in every loaded BLAS library (restored afterwards; nests). The
-    libraries are looked up at every entry (≈ 0.7 ms), so that one loaded since (SciPy's OpenBLAS comes
-    with the first ``scipy.linalg`` import) is limited too."""
+    """Run the block with one thread in every loaded BLAS library, restored afterwards; nests. The libraries
+    are looked up at every entry (≈ 2 ms), after SciPy's own OpenBLAS is loaded, so that it is limited too."""
+    import scipy.linalg  # noqa: F401 - load SciPy's BLAS now, so that the limit covers it
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1, user_api="blas"):

@@ -125,6 +125,11 @@ class IrregularitySamples(NamedTuple):
         return np.stack([np.interp(x, xs, self.values[:, f]) for f in range(4)], axis=-1)
 
 
+def _row_sums(terms: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Σ_k terms[i, k]·weights[k] for every row i, each row summed on its own (no BLAS, no threads)."""
+    return np.einsum("ij,j->i", terms, weights, optimize=False)
+
+
 def _none_samples() -> IrregularitySamples:
     return IrregularitySamples(0.0, 1.0, np.zeros((0, 4)))
 
@@ -174,10 +179,15 @@ def sample_irregularity(spec, x_start: float, x_end: float, *,
         c = irregularity_components(spec, seed=seed)
         arg_l = np.outer(x, c.wavenumber) + c.lateral_phase
         arg_v = np.outer(x, c.wavenumber) + c.vertical_phase
-        vals[:, 0] = np.cos(arg_l) @ c.lateral_amplitude
-        vals[:, 1] = -np.sin(arg_l) @ (c.lateral_amplitude * c.wavenumber)
-        vals[:, 2] = np.cos(arg_v) @ c.vertical_amplitude
-        vals[:, 3] = -np.sin(arg_v) @ (c.vertical_amplitude * c.wavenumber)
+        # each sample's sum over the components by einsum's own loop (optimize=False: no BLAS), not as a BLAS
+        # matrix-vector product: OpenBLAS splits the rows between its threads and sums the rows after an
+        # uneven split in another grouping, so the last bits depended on the machine's core count
+        # (docs/performance.md, "One BLAS thread, and warm workers"); a row's sum now depends on nothing
+        # but the row, so every sampled stretch of one track agrees bit for bit
+        vals[:, 0] = _row_sums(np.cos(arg_l), c.lateral_amplitude)
+        vals[:, 1] = -_row_sums(np.sin(arg_l), c.lateral_amplitude * c.wavenumber)
+        vals[:, 2] = _row_sums(np.cos(arg_v), c.vertical_amplitude)
+        vals[:, 3] = -_row_sums(np.sin(arg_v), c.vertical_amplitude * c.wavenumber)
     elif kind == "sine":
         k = 2 * math.pi / spec.wavelength_m
         amp = spec.amplitude_m

@@ -23,7 +23,7 @@ from railwear.wear.batch_means import (CONFIDENCE, batch_standard_error, project
 from railwear.wear.case_model import case_model
 from railwear.wear.worker_warmup import warm_workers
 
-__all__ = ["CaseAverage", "AveragingWarning", "average_case", "average_change", "average_all", "step_seed",
+__all__ = ["CaseAverage", "AveragingWarning", "CaseSetup", "case_setup", "average_case", "average_change", "average_all", "step_seed",
            "realisation_seed", "WORKERS_ENV", "batch_standard_error", "relative_halfwidth", "projected_halfwidth"]
 
 _SEED_STRIDE = 1_000_003  # prime stride between the seeds of consecutive steps
@@ -105,6 +105,29 @@ def realisation_seed(base_seed: int, step: int, realisation: int) -> int:
     return step_seed(int(base_seed) + _REALISATION_STRIDE * int(realisation), step)
 
 
+@dataclass(frozen=True)
+class CaseSetup:
+    """What one load case of a wear step simulates (:func:`case_setup`)."""
+
+    run_case: object  # the load case with the step's irregularity seed (:func:`step_seed`)
+    reverse: bool  # the case runs the wheelset backwards: its left wheel is the physical right one
+    profiles: tuple  # (left, right) wheel profiles as the running wheelset sees them
+    table: object  # the contact table of the case's rails and direction
+    rail_kw: dict  # simulate keywords of the case's rails (a [rail] class, or the reversed [track] rails)
+
+
+def case_setup(model, case, step: int, wheel_profiles, tables) -> CaseSetup:
+    """The load case ``case`` of wear step ``step`` as it is simulated, for ``model`` already made the case's
+    own (:func:`railwear.wear.case_model.case_model`): its seed, direction, profiles, table and rails. One
+    place for :func:`average_case` and the driver's warm-up (railwear.wear.worker_warmup)."""
+    base_seed = case.seed if case.seed is not None else model.track.irregularity.seed
+    reverse = case.direction == "reverse"
+    profiles = (wheel_profiles[1], wheel_profiles[0]) if reverse else tuple(wheel_profiles)
+    case_tables, rail_kw = _rail_class_tables(model, case, tables, reverse)  # [rail] classes (rail_evolution.py)
+    return CaseSetup(dataclasses.replace(case, seed=step_seed(base_seed, step)), reverse, profiles,
+                     case_tables["reverse" if reverse else "forward"], rail_kw)
+
+
 def average_case(model, case, step: int, wheel_profiles, tables, *, simulate=None) -> CaseAverage:
     """Simulate one load case on fixed profiles until F_ΔT has converged (see the module docstring).
 
@@ -121,13 +144,11 @@ def average_case(model, case, step: int, wheel_profiles, tables, *, simulate=Non
     base_seed = case.seed if case.seed is not None else model.track.irregularity.seed
     if int(getattr(spec, "average_realisations", 1)) > 1:
         return _average_realisations(model, case, step, wheel_profiles, tables, sim, base_seed)
-    run_case = dataclasses.replace(case, seed=step_seed(base_seed, step))
-    reverse = case.direction == "reverse"
+    setup = case_setup(model, case, step, wheel_profiles, tables)
+    run_case, reverse, dyn_profiles, table, rail_kw = (setup.run_case, setup.reverse, setup.profiles, setup.table,
+                                                      setup.rail_kw)
     step_tables = tables
     sim = _surface_simulator(sim, tables, reverse)  # issue 11: the step's wheel surfaces (surface mode)
-    dyn_profiles = (wheel_profiles[1], wheel_profiles[0]) if reverse else tuple(wheel_profiles)
-    tables, rail_kw = _rail_class_tables(model, case, tables, reverse)  # [rail] classes (rail_evolution.py)
-    table = tables["reverse" if reverse else "forward"]
     speed = case.speed_m_per_s if case.speed_m_per_s is not None else model.simulation.speed_m_per_s
     radius = np.stack([model.wheelset.nominal_radius_m + p.z for p in dyn_profiles])
     nodes = np.stack([p.s_nodes for p in dyn_profiles])
@@ -539,7 +560,8 @@ def average_all(model, step: int, profiles, tables, *, executor=None) -> list[Ca
     cases = list(model.load_cases)
     chosen = executor if executor is not None else current_load_case_executor()
     if chosen is None:
-        chosen = _default_executor(len(cases), preload=functools.partial(warm_workers, model, step, profiles, tables))
+        warm = functools.partial(warm_workers, model, step, profiles, tables)  # before the fork: worker_warmup
+        chosen = _default_executor(len(cases), preload=warm)
     return chosen.map(_case_task, cases, shared=(model, step, profiles, tables))
 
 

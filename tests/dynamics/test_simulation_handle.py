@@ -102,3 +102,19 @@ def test_reduced_model_advances_by_rebuilding():
         b = run.advance(0.04)
     assert b.t[0] == pytest.approx(a.t[-1], abs=1e-12)
     assert b.lateral_shift[0] == pytest.approx(a.lateral_shift[-1], abs=1e-9)
+
+
+def test_exudyn_hands_out_fresh_arrays_of_its_own():
+    """The pre-step stores each output row (and a failure's record) from views of
+    ``systemData.GetODE2Coordinates()`` and ``..._t()`` (railwear/dynamics/simulate.py, _Recorder.prestep):
+    that needs every call to return a new array that owns its memory and is not written by Exudyn after."""
+    with Simulation(_model(), 0.01) as sim:
+        sd = sim.system.mbs.systemData
+        for get in (sd.GetODE2Coordinates, sd.GetODE2Coordinates_t):
+            a, b = get(), get()
+            assert a.flags.owndata and b.flags.owndata and not np.shares_memory(a, b)
+            before = a.copy()
+            sim.advance(0.002)
+            np.testing.assert_array_equal(a, before)  # the solver moved on; the array handed out did not
+            a[:] = 123.0
+            assert not np.any(get() == 123.0)  # writing into it does not write into the system

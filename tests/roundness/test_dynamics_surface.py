@@ -115,10 +115,13 @@ def test_no_surface_is_bit_identical_to_the_code_before_the_surface(quick_runs):
     ref = np.load(DATA / "quick_reference_d5ca063.npz")
     # bit for bit up to issue 13's packed kernel call (13f27d7), which changed the last bits of the
     # forces (measured: ≤ 1.3e-14 of each field's largest value, normal force; the time grid and spin
-    # still equal): the fields agree to 1e-13 of their largest value, far below any physical change
+    # still equal), and the irregularity's row sums (2026-12-18, railwear/dynamics/irregularity.py: the
+    # track moved by ≤ 1 ulp; measured: creep force x 3.0e-13, dissipated power 1.3e-13, normal force
+    # 3.5e-14, lateral shift 1e-15 of each field's largest value): the fields agree to 1e-12 of their
+    # largest value, far below any physical change
     for name in REFERENCE_FIELDS:
         a, b = np.asarray(getattr(plain, name)), ref[name]
-        assert a.shape == b.shape and np.all(np.abs(a - b) <= 1e-13 * np.max(np.abs(b))), name
+        assert a.shape == b.shape and np.all(np.abs(a - b) <= 1e-12 * np.max(np.abs(b))), name
 
 
 def test_a_zero_surface_on_rigid_rails_changes_nothing_bit_for_bit(quick_runs):

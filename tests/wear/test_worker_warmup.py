@@ -40,37 +40,52 @@ def test_the_warm_up_simulates_once_per_kind_of_dynamics(fresh, monkeypatch, two
     assert worker_warmup.warm_workers(reduced, 3, profiles, tables) is True  # another kind: its own warm-up
 
 
-def test_the_fork_pool_with_the_warm_up_gives_the_numbers_of_this_process(fresh, monkeypatch, two_load_cases):
+def test_the_fork_pool_with_the_warm_up_gives_the_numbers_of_a_process_never_warmed(fresh, monkeypatch,
+                                                                                   two_load_cases):
+    """The reference is computed first, in this process, before any warm-up (RAILWEAR_WORKERS=0 forks
+    nothing and warms nothing); a warm-up that changed any shared state (the tables, the profiles, a cache)
+    would then show in the pool's numbers."""
     model, profiles, tables = two_load_cases()
     warmed = []
     real = worker_warmup.warm_workers
     monkeypatch.setattr(averaging, "warm_workers", lambda *a: warmed.append(real(*a)))
+    monkeypatch.setenv(averaging.WORKERS_ENV, "0")
+    here = averaging.average_all(model, 1, profiles, tables)
+    assert warmed == []  # in this process: no fork, no warm-up
     monkeypatch.setenv(averaging.WORKERS_ENV, "2")
     pool = averaging.average_all(model, 1, profiles, tables)
     assert warmed == [True]
-    monkeypatch.setenv(averaging.WORKERS_ENV, "0")
-    here = averaging.average_all(model, 1, profiles, tables)
-    assert warmed == [True]  # in this process: no fork, no warm-up
     for a, b in zip(pool, here):
         for f in dataclasses.fields(a):
             if f.name != "wall_time_s":
                 np.testing.assert_array_equal(getattr(a, f.name), getattr(b, f.name), err_msg=f.name)
 
 
-def test_a_failing_warm_up_hides_nothing_and_a_stand_in_is_not_warmed(fresh, monkeypatch, two_load_cases):
+def test_a_failing_warm_up_raises_the_cases_own_error_and_a_stand_in_is_not_warmed(fresh, monkeypatch,
+                                                                                   two_load_cases):
+    """The warm-up is the first 5 ms of the first case: what fails there fails the case, so it is raised
+    (never swallowed); a stand-in dynamics (no runner) is not simulated."""
     model, profiles, tables = two_load_cases()
+    real = averaging._case_runner
 
-    def broken(*args, **kwargs):
-        raise RuntimeError("no system")
+    class Broken:
+        def __init__(self, runner):
+            self.runner, self.closed = runner, False
 
-    monkeypatch.setattr(averaging, "_case_runner", broken)
-    assert worker_warmup.warm_workers(model, 1, profiles, tables) is False  # the step goes on unwarmed
+        def advance(self, duration):
+            raise FloatingPointError("non-finite state or wheel-rail force")
+
+        def close(self):
+            self.closed = True
+            self.runner.close()
+
+    made = []
+    monkeypatch.setattr(averaging, "_case_runner", lambda *a, **k: made.append(Broken(real(*a, **k))) or made[-1])
+    monkeypatch.setenv(averaging.WORKERS_ENV, "2")
+    with pytest.raises(FloatingPointError, match="non-finite"):
+        averaging.average_all(model, 1, profiles, tables)
+    assert len(made) == 1 and made[0].closed  # raised in this process, before any fork; the system freed
     monkeypatch.setattr(worker_warmup, "_WARMED", set())
     monkeypatch.setattr(averaging, "_case_runner", lambda *a, **k: None)  # a stand-in dynamics
     assert worker_warmup.warm_workers(model, 1, profiles, tables) is False
-    # the failure itself is the case's to report, in its worker, with the step and the case named
-    monkeypatch.setattr(worker_warmup, "_WARMED", set())
-    monkeypatch.setenv(averaging.WORKERS_ENV, "0")
-    monkeypatch.setattr(averaging, "_case_runner", broken)
-    with pytest.raises(RuntimeError, match="no system"):
-        averaging.average_all(model, 1, profiles, tables)
+    assert worker_warmup.warm_workers(model, 2, profiles, tables) is False
