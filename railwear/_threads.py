@@ -23,19 +23,37 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import threading
 
 __all__ = ["single_threaded_blas", "with_single_threaded_blas"]
 
 
+_LOCAL = threading.local()  # .depth: the blocks of this thread that are running (only the outermost limits)
+
+
 @contextlib.contextmanager
 def single_threaded_blas():
-    """Run the block with one thread in every loaded BLAS library, restored afterwards; nests. The libraries
-    are looked up at every entry (≈ 2 ms), after SciPy's own OpenBLAS is loaded, so that it is limited too."""
+    """Run the block with one thread in every loaded BLAS library, restored afterwards. The outermost block
+    of a thread looks the libraries up (≈ 3 ms, after SciPy's own OpenBLAS is loaded, so that it is limited
+    too) and sets the limit; a block nested in it costs nothing (``simulate`` → ``Simulation.advance`` →
+    ``build_system`` nest three deep: 9 ms of a 0.1 s short run before)."""
+    depth = getattr(_LOCAL, "depth", 0)
+    if depth:
+        _LOCAL.depth = depth + 1
+        try:
+            yield
+        finally:
+            _LOCAL.depth = depth
+        return
     import scipy.linalg  # noqa: F401 - load SciPy's BLAS now, so that the limit covers it
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1, user_api="blas"):
-        yield
+        _LOCAL.depth = 1
+        try:
+            yield
+        finally:
+            _LOCAL.depth = 0
 
 
 def with_single_threaded_blas(fn):

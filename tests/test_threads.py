@@ -127,3 +127,21 @@ def test_the_public_irregularity_sample_is_the_same_whatever_the_blas_threads():
             with threadpool_limits(limits=threads, user_api="blas"):
                 runs.append(sample_irregularity(spec, 0.0, n * 0.125).values)
         np.testing.assert_array_equal(runs[0], runs[1], err_msg=f"{n} samples")
+
+
+def test_a_nested_block_does_not_look_the_libraries_up_again(monkeypatch):
+    """Only a thread's outermost block calls threadpoolctl (≈ 3 ms each); ``simulate`` nests three deep."""
+    import threadpoolctl
+
+    calls = []
+    real = threadpoolctl.threadpool_limits
+    monkeypatch.setattr(threadpoolctl, "threadpool_limits", lambda *a, **k: calls.append(k) or real(*a, **k))
+    with single_threaded_blas():
+        with single_threaded_blas():
+            with single_threaded_blas():
+                pass
+        assert set(_blas_threads()) == {1}  # the inner blocks' exit keeps the outer limit
+    assert calls == [{"limits": 1, "user_api": "blas"}]
+    with single_threaded_blas():  # a new outermost block limits again
+        pass
+    assert len(calls) == 2

@@ -53,7 +53,7 @@ class TaskFailure:
 
 def _call(fn: Callable, shared: Any, item: Any, capture: bool):
     """Run one task (module level, so that a fork pool and Dask pickle it by reference), with one BLAS
-    thread (railwear._threads: the same numbers on every executor and machine)."""
+    thread (railwear._threads: no idle BLAS threads spinning on the cores the other tasks need)."""
     from railwear._threads import single_threaded_blas
 
     try:

@@ -23,8 +23,8 @@ from railwear.wear.batch_means import (CONFIDENCE, batch_standard_error, project
 from railwear.wear.case_model import case_model
 from railwear.wear.worker_warmup import warm_workers
 
-__all__ = ["CaseAverage", "AveragingWarning", "CaseSetup", "case_setup", "average_case", "average_change", "average_all", "step_seed",
-           "realisation_seed", "WORKERS_ENV", "batch_standard_error", "relative_halfwidth", "projected_halfwidth"]
+__all__ = ["CaseAverage", "AveragingWarning", "CaseSetup", "case_setup", "average_case", "average_change",
+           "average_all", "step_seed", "realisation_seed", "WORKERS_ENV", "batch_standard_error", "relative_halfwidth", "projected_halfwidth"]
 
 _SEED_STRIDE = 1_000_003  # prime stride between the seeds of consecutive steps
 _SEED_MODULUS = 2**31 - 1
@@ -341,12 +341,10 @@ def _average_realisations(model, case, step: int, wheel_profiles, tables, sim, b
     both evaluations is the same track, so the paired SE pairs them.
     """
     spec = model.wear
-    reverse = case.direction == "reverse"
+    setup = case_setup(model, case, step, wheel_profiles, tables)  # its seed is realisation 0's (step_seed)
+    reverse, dyn_profiles, table, rail_kw = setup.reverse, setup.profiles, setup.table, setup.rail_kw
     step_tables, own_dynamics = tables, sim is adapters.simulate
     sim = _surface_simulator(sim, tables, reverse)  # issue 11: the step's wheel surfaces (surface mode)
-    dyn_profiles = (wheel_profiles[1], wheel_profiles[0]) if reverse else tuple(wheel_profiles)
-    tables, rail_kw = _rail_class_tables(model, case, tables, reverse)  # [rail] classes (rail_evolution.py)
-    table = tables["reverse" if reverse else "forward"]
     speed = case.speed_m_per_s if case.speed_m_per_s is not None else model.simulation.speed_m_per_s
     radius = np.stack([model.wheelset.nominal_radius_m + p.z for p in dyn_profiles])
     nodes = np.stack([p.s_nodes for p in dyn_profiles])
@@ -551,9 +549,9 @@ def average_all(model, step: int, profiles, tables, *, executor=None) -> list[Ca
     default: each case in a forked worker process that ends after the case (``maxtasksperchild=1``),
     on up to two cores, so that whatever the simulation keeps in memory is returned to the system when
     the worker exits and the driver's memory does not grow with the number of simulated time steps (before
-    the first fork this process runs the first case for a few steps, so that every worker inherits the loaded
-    kernels: railwear.wear.worker_warmup). ``RAILWEAR_WORKERS=0`` runs them in this process. The numbers are the same on every executor: each
-    case is deterministic (its seed comes from the model, the case and the step) and the results come back
+    the first fork this process runs the first case for a few steps, so that every worker inherits the
+    loaded kernels: railwear.wear.worker_warmup). ``RAILWEAR_WORKERS=0`` runs them in this process. The
+    numbers are the same on every executor: each case is deterministic (its seed comes from the model, the case and the step) and the results come back
     in the order of the model's load cases."""
     from railwear.sweep.executors import current_load_case_executor
 

@@ -165,7 +165,7 @@ def predict(model, out_dir, resume: bool = False, progress: Callable[[dict], Non
     if _surface_mode(model) is not None:  # issue 11: [roundness] mode = "surface" (single wheelset, explicit)
         _surface_mode(model).check_surface_model(model)
     with folder.open_results(out_dir, model, resume=resume, overwrite=overwrite, repair_folder=repair) as run, \
-            single_threaded_blas():  # the same numbers on every machine, no spinning BLAS threads (issue 13)
+            single_threaded_blas():  # no idle BLAS threads spinning on the workers' cores (issue 13)
         return _predict(model, run, progress)
 
 
