@@ -13,7 +13,8 @@ its workers (resource.getrusage, self + children), and the ratios before / both.
 compared too (the worn profiles, removed areas, depths, energies and conicity of every step, relative to
 each field's largest value): "before" and "warm-up" must be equal (the warm-up changes no number), and
 "both" differs from them at most at round-off (printed; with railwear's numbers independent of the BLAS
-thread count since the irregularity's row sums, it is 0 as well).
+thread count since the irregularity sums each sample on its own, railwear/dynamics/_irregularity_kernels.py,
+it is 0 as well).
 
 First, in this process: the nominal ``simulate`` of 4 s alternately without and with the BLAS limit (CPU
 time counts every thread of the process, so spinning BLAS threads show as CPU / wall > 1).

@@ -14,7 +14,7 @@ MKL and BLIS, whichever NumPy and SciPy carry; README, "Libraries") to one threa
 simulation run inside it.
 
 It is a matter of speed only: railwear's numbers do not depend on the BLAS thread count (the irregularity's
-sums, where they did, are row sums of their own, railwear/dynamics/irregularity.py). So a program that runs
+sums, where they did, are each sample's own loop, railwear/dynamics/_irregularity_kernels.py). So a program that runs
 railwear in several threads at once loses nothing but speed where the limits of overlapping blocks
 interleave (how a BLAS library scopes its thread count, per process or per thread, is its own).
 """

@@ -96,7 +96,7 @@ def test_the_track_of_a_simulation_is_the_same_whatever_the_callers_blas_threads
     threads, and the rows after an uneven split were summed in another grouping, so the track (and every
     number after it) differed in the last bits between a caller with one BLAS thread (a Dask worker: its
     nanny sets one) and one with two (a 2-core machine's default). Checked with the BLAS limit switched
-    off: the row sums of railwear/dynamics/irregularity.py hold on their own. 9.5 s is the wear step's
+    off: each sample's own sum (railwear/dynamics/_irregularity_kernels.py) holds on its own. 9.5 s is the wear step's
     horizon of the bundled models (settling 0.5 + at most 8 + one chunk); its 4,106 rows split unevenly."""
     import contextlib
 

@@ -125,9 +125,27 @@ class IrregularitySamples(NamedTuple):
         return np.stack([np.interp(x, xs, self.values[:, f]) for f in range(4)], axis=-1)
 
 
-def _row_sums(terms: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """Σ_k terms[i, k]·weights[k] for every row i, each row summed on its own (no BLAS, no threads)."""
-    return np.einsum("ij,j->i", terms, weights, optimize=False)
+ANCHOR_BLOCK = 64  # samples per anchor of the angle addition (railwear/dynamics/_irregularity_kernels.py)
+
+
+def _psd_samples(c: IrregularityComponents, k0: int, n: int, dx: float) -> np.ndarray:
+    """(n, 4) values of the sum of cosines ``c`` at x_g = g·dx, g = k0 ... k0 + n - 1: the anchors' and the
+    offsets' cos and sin here, the sums by angle addition in the kernel (its docstring: the error, why each
+    sample depends on g alone and not on the BLAS threads)."""
+    from ._irregularity_kernels import cosine_sums
+
+    block = ANCHOR_BLOCK
+    a0, a1 = k0 // block, (k0 + n - 1) // block
+    x_anchor = (np.arange(a0, a1 + 1) * block) * dx  # whole multiples of dx, as the samples themselves
+    arg_l = np.outer(x_anchor, c.wavenumber) + c.lateral_phase
+    arg_v = np.outer(x_anchor, c.wavenumber) + c.vertical_phase
+    offset = np.outer(np.arange(block) * dx, c.wavenumber)
+    out = np.empty((n, 4))
+    cosine_sums(k0, block, np.cos(arg_l), np.sin(arg_l), np.cos(arg_v), np.sin(arg_v), np.cos(offset),
+                np.sin(offset), np.ascontiguousarray(c.lateral_amplitude),
+                c.lateral_amplitude * c.wavenumber, np.ascontiguousarray(c.vertical_amplitude),
+                c.vertical_amplitude * c.wavenumber, out)
+    return out
 
 
 def _none_samples() -> IrregularitySamples:
@@ -176,18 +194,7 @@ def sample_irregularity(spec, x_start: float, x_end: float, *,
     x = x0 + dx * np.arange(n)
     vals = np.zeros((n, 4))
     if kind == "psd":
-        c = irregularity_components(spec, seed=seed)
-        arg_l = np.outer(x, c.wavenumber) + c.lateral_phase
-        arg_v = np.outer(x, c.wavenumber) + c.vertical_phase
-        # each sample's sum over the components by einsum's own loop (optimize=False: no BLAS), not as a BLAS
-        # matrix-vector product: OpenBLAS splits the rows between its threads and sums the rows after an
-        # uneven split in another grouping, so the last bits depended on the machine's core count
-        # (docs/performance.md, "One BLAS thread, and warm workers"); a row's sum now depends on nothing
-        # but the row, so every sampled stretch of one track agrees bit for bit
-        vals[:, 0] = _row_sums(np.cos(arg_l), c.lateral_amplitude)
-        vals[:, 1] = -_row_sums(np.sin(arg_l), c.lateral_amplitude * c.wavenumber)
-        vals[:, 2] = _row_sums(np.cos(arg_v), c.vertical_amplitude)
-        vals[:, 3] = -_row_sums(np.sin(arg_v), c.vertical_amplitude * c.wavenumber)
+        vals = _psd_samples(irregularity_components(spec, seed=seed), k0, n, dx)
     elif kind == "sine":
         k = 2 * math.pi / spec.wavelength_m
         amp = spec.amplitude_m

@@ -202,14 +202,17 @@ def test_single_wheelset_runs_are_checked(monkeypatch):
 
     model = railwear.load_model(MODELS / "quick.toml")
     assert simulate(model, 0.3).status == "ok"
-    # (the unstable run's growth starts from round-off: since the irregularity's row sums of 2026-12-18 it
-    # leaves the table at 0.45 s, not at 0.81 s; a run that ends before that raises)
-    with pytest.raises(SimulationError, match="step 3 ms is beyond RK4's stability limit of the 'vertical Hertz'"):
-        simulate(model, 0.3, time_step=3.0e-3)
-    gone = simulate(model, 1.0, time_step=3.0e-3)  # then it leaves the contact table: the status says so,
+    gone = simulate(model, 1.0, time_step=3.0e-3)  # it leaves the contact table: the status says so,
     assert gone.status == "left_table_range"  # and the message names the step beside it
     assert "left the contact table" in gone.message
     assert "beyond RK4's stability limit of the 'vertical Hertz'" in gone.message
+    # a run that ends before it leaves raises. Where it leaves moves with round-off (the unstable growth
+    # starts from it): 0.81 s, 0.45 s, 0.22 s after three round-off changes of the track in 2026-12, so the
+    # shorter run is taken from this run's own exit time
+    t_left = float(gone.t[-1])
+    assert 0.05 < t_left < 1.0
+    with pytest.raises(SimulationError, match="step 3 ms is beyond RK4's stability limit of the 'vertical Hertz'"):
+        simulate(model, 0.5 * t_left, time_step=3.0e-3)
     assert simulate(model, 1.0, time_step=2.0e-3).status == "ok"
     monkeypatch.setattr(sg, "GROWTH_LIMIT", 1.0 + 1e-9)
     with pytest.raises(SimulationError, match="'spin \\(longitudinal creep\\)' mode as the run met it"):

@@ -1,0 +1,213 @@
+"""Benchmark: the track irregularity's sum of cosines, direct against angle addition (issue 13).
+
+Until 2026-12-18 ``sample_irregularity`` evaluated a cosine and a sine of every (sample, component) pair:
+four (n, 400) trigonometric matrices, 76 % of a simulation's build. Now each block of 64 samples is one
+angle addition away from its anchor (railwear/dynamics/_irregularity_kernels.py). This script times both
+in one run, side by side, on the nominal model's track (models/s1002_60e1_tangent.toml, ERRI low, 400
+components per direction, dx = 0.125 m):
+
+1. the samples alone, over the horizon a wear step's case samples (settling 0.5 s + at most 8 s + one
+   chunk of 1 s at 44.44 m/s, with the builder's margins: ``build_system(duration=9.5)``) and over 10×
+   that, least CPU time of ``--repeat`` alternations, and the largest difference between the two methods
+   relative to each column's largest value (round-off: ≈ 1e-14);
+2. ``build_system`` of that case with its contact table prebuilt, as the wear driver calls it (the whole
+   build: profiles, irregularity, packed kernel arrays, Exudyn system), with the direct method patched in
+   and as railwear runs;
+3. with ``--km KM`` (default 400; 0 skips it): the nominal wear prediction to KM in fresh processes, one
+   with the direct method patched into the simulations' builds and one as railwear runs, the CPU time of
+   the driver and its workers, and the largest difference of their step results; for scale, a third run
+   with the direct method summing its components in reverse order (the same track up to round-off): the
+   dynamics amplify a round-off change of the track, whatever made it, to the same order.
+
+    .venv/bin/python benchmarks/bench_irregularity.py [--repeat N] [--km KM]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+MODEL = ROOT / "models" / "s1002_60e1_tangent.toml"
+MODES = ("direct", "angle addition", "direct reversed")
+CASE_DURATION_S = 9.5  # settling 0.5 s + max_average_duration_s 8 s + one chunk of 1 s (the nominal model)
+
+
+def direct_samples(spec, x_start, x_end, *, reverse=False, **kw):
+    """``sample_irregularity`` as it was before the angle addition: cos and sin of every argument, each
+    sample's sums by einsum (no BLAS); the same grid and margins as railwear's. ``reverse``: the components
+    summed in the reverse order (the same sums, another rounding: what a pure round-off change does)."""
+    import math
+
+    from railwear.dynamics.irregularity import (SAMPLES_PER_MIN_WAVELENGTH, IrregularitySamples,
+                                                irregularity_components, sample_irregularity)
+
+    if spec is None or spec.kind != "psd" or kw.get("function") is not None or kw.get("dx") is not None:
+        return sample_irregularity(spec, x_start, x_end, **kw)
+    dx = spec.min_wavelength_m / SAMPLES_PER_MIN_WAVELENGTH
+    k0 = int(math.floor((x_start - 2 * dx) / dx))
+    n = int(math.ceil((x_end + 2 * dx - k0 * dx) / dx)) + 1
+    x = k0 * dx + dx * np.arange(n)
+    c = irregularity_components(spec, seed=kw.get("seed"))
+    if reverse:
+        c = type(c)(*(np.ascontiguousarray(f[::-1]) for f in c))
+    arg_l = np.outer(x, c.wavenumber) + c.lateral_phase
+    arg_v = np.outer(x, c.wavenumber) + c.vertical_phase
+    vals = np.empty((n, 4))
+    vals[:, 0] = np.einsum("ij,j->i", np.cos(arg_l), c.lateral_amplitude, optimize=False)
+    vals[:, 1] = -np.einsum("ij,j->i", np.sin(arg_l), c.lateral_amplitude * c.wavenumber, optimize=False)
+    vals[:, 2] = np.einsum("ij,j->i", np.cos(arg_v), c.vertical_amplitude, optimize=False)
+    vals[:, 3] = -np.einsum("ij,j->i", np.sin(arg_v), c.vertical_amplitude * c.wavenumber, optimize=False)
+    return IrregularitySamples(float(k0 * dx), float(dx), vals)
+
+
+def patch_direct(reverse: bool = False) -> None:
+    """Every simulation builder of this process samples its track by :func:`direct_samples`."""
+    import functools
+
+    import railwear.dynamics.reduced as reduced
+    import railwear.dynamics.system as system
+    import railwear.vehicle.assembly as assembly
+
+    for mod in (system, reduced, assembly):
+        mod.sample_irregularity = functools.partial(direct_samples, reverse=reverse)
+
+
+def _least(fn, repeat):
+    best = float("inf")
+    for _ in range(repeat):
+        c = time.process_time()
+        fn()
+        best = min(best, time.process_time() - c)
+    return best
+
+
+def samples_and_builds(repeat: int) -> None:
+    import railwear
+    import railwear.dynamics.system as system
+    from railwear.dynamics.irregularity import sample_irregularity
+
+    from railwear.wear import _adapters
+
+    model = railwear.load_model(MODEL)
+    spec = model.track.irregularity
+    table = _adapters.build_table(model, _adapters.initial_wheel_profiles(model))  # the driver builds its own
+    horizon = system.build_system(model, duration=CASE_DURATION_S, table=table).irregularity  # the stretch
+    x0 = horizon.x0
+    x1 = horizon.x0 + horizon.dx * (horizon.values.shape[0] - 1)
+    print(f"1. samples of the nominal track ({spec.psd}, 400 components per direction, dx {horizon.dx} m), "
+          f"least CPU of {repeat}:")
+    print(f"   {'stretch':>28} {'samples':>8} {'direct [ms]':>12} {'angle addition [ms]':>20} {'ratio':>6} "
+          f"{'max difference (rel.)':>22}")
+    for label, end in (("one wear-step case", x1), ("10 × that", x0 + 10 * (x1 - x0))):
+        new = sample_irregularity(spec, x0, end)
+        old = direct_samples(spec, x0, end)
+        t_old = _least(lambda: direct_samples(spec, x0, end), repeat)
+        t_new = _least(lambda: sample_irregularity(spec, x0, end), repeat)
+        diff = float(np.max(np.abs(new.values - old.values).max(axis=0) / np.abs(old.values).max(axis=0)))
+        print(f"   {label:>28} {new.values.shape[0]:>8} {1e3 * t_old:>12.1f} {1e3 * t_new:>20.1f} "
+              f"{t_old / t_new:>6.1f} {diff:>22.1e}")
+    real = system.sample_irregularity
+    rows = {"direct": [], "angle addition": []}
+    for _ in range(repeat):
+        for mode in rows:
+            system.sample_irregularity = direct_samples if mode == "direct" else real
+            c = time.process_time()
+            system.build_system(model, duration=CASE_DURATION_S, table=table)
+            rows[mode].append(time.process_time() - c)
+    system.sample_irregularity = real
+    t_old, t_new = min(rows["direct"]), min(rows["angle addition"])
+    print(f"2. build_system(duration={CASE_DURATION_S} s, table prebuilt) of the nominal model, least CPU of {repeat}: "
+          f"direct {1e3 * t_old:.0f} ms, angle addition {1e3 * t_new:.0f} ms, ratio {t_old / t_new:.2f}")
+
+
+def child(mode: str, km: float, out: str) -> None:
+    import dataclasses
+
+    import railwear
+    import railwear.wear
+
+    if mode.startswith("direct"):
+        patch_direct(reverse=mode == "direct reversed")  # before the fork: the workers inherit it
+    model = railwear.load_model(MODEL)
+    model = dataclasses.replace(model, wear=dataclasses.replace(model.wear, target_distance_km=km))
+    w = time.perf_counter()
+    railwear.wear.predict(model, out)
+    ru_s, ru_c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    print(json.dumps({"wall": time.perf_counter() - w,
+                      "cpu": ru_s.ru_utime + ru_s.ru_stime + ru_c.ru_utime + ru_c.ru_stime}))
+
+
+FIELDS = ("points_left", "points_right", "depth", "removed_area", "dissipated_energy", "conicity_curve")
+
+
+def _difference(a: Path, b: Path) -> dict:
+    """Per field of the step results (worn profiles, depth, removed area, energy, conicity) the largest
+    difference over the steps relative to the field's largest value; inf when the steps differ in number or
+    shape."""
+    names = sorted(p.name for p in (a / "steps").glob("*.npz"))
+    if names != sorted(p.name for p in (b / "steps").glob("*.npz")):
+        return {k: float("inf") for k in FIELDS}
+    worst = dict.fromkeys(FIELDS, 0.0)
+    for name in names:
+        x, y = np.load(a / "steps" / name), np.load(b / "steps" / name)
+        for k in FIELDS:
+            if k in x.files:
+                u, v = np.asarray(x[k], float), np.asarray(y[k], float)
+                if u.shape != v.shape:
+                    worst[k] = float("inf")
+                    continue
+                ok = np.isfinite(u) & np.isfinite(v)
+                if ok.any():
+                    d = float(np.max(np.abs(u[ok] - v[ok])) / max(np.max(np.abs(u[ok])), 1e-300))
+                    worst[k] = max(worst[k], d)
+    return worst
+
+
+def predictions(km: float) -> None:
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    res = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for mode in MODES:
+            out = Path(tmp) / mode.replace(" ", "_")
+            p = subprocess.run([sys.executable, __file__, "--child", mode, "--km", str(km), "--out", str(out)],
+                               capture_output=True, text=True, env=env, check=False)
+            if p.returncode != 0:
+                raise SystemExit(f"{mode} run failed:\n{p.stderr[-2000:]}")
+            res[mode] = json.loads(p.stdout.strip().splitlines()[-1])
+        diff = _difference(Path(tmp) / "direct", Path(tmp) / "angle_addition")
+        noise = _difference(Path(tmp) / "direct", Path(tmp) / "direct_reversed")
+    a, b = res["direct"], res["angle addition"]
+    print(f"3. nominal wear prediction to {km:g} km, fresh processes (driver + workers): CPU direct {a['cpu']:.1f} s, "
+          f"angle addition {b['cpu']:.1f} s, ratio {a['cpu'] / b['cpu']:.2f}; wall {a['wall']:.1f} / {b['wall']:.1f} s; "
+          f"largest difference of the step results relative to each field's largest value: "
+          + ", ".join(f"{k} {v:.1e}" for k, v in diff.items()))
+    print("   the same between the direct method and the direct method with its components summed in reverse "
+          "order (a pure round-off change of the track, amplified by the dynamics alike): "
+          + ", ".join(f"{k} {v:.1e}" for k, v in noise.items()))
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=5, help="alternations of each timing (least CPU is printed)")
+    ap.add_argument("--km", type=float, default=400.0, help="mileage of the wear predictions (0: skip them)")
+    ap.add_argument("--child", choices=MODES, help=argparse.SUPPRESS)
+    ap.add_argument("--out", help=argparse.SUPPRESS)
+    a = ap.parse_args()
+    if a.child:
+        child(a.child, a.km, a.out)
+    else:
+        print(f"load average at start: {os.getloadavg()}")
+        samples_and_builds(a.repeat)
+        if a.km > 0:
+            predictions(a.km)
+        print(f"load average at end: {os.getloadavg()}")
