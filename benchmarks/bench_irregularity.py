@@ -15,9 +15,10 @@ components per direction, dx = 0.125 m):
    and as railwear runs;
 3. with ``--km KM`` (default 400; 0 skips it): the nominal wear prediction to KM in fresh processes, one
    with the direct method patched into the simulations' builds and one as railwear runs, the CPU time of
-   the driver and its workers, and the largest difference of their step results; for scale, a third run
-   with the direct method summing its components in reverse order (the same track up to round-off): the
-   dynamics amplify a round-off change of the track, whatever made it, to the same order.
+   the driver and its workers, and the largest difference of their step results from the direct method's;
+   for scale, two controls of a round-off-level change of the track by the direct method itself: its
+   components summed in reverse order (a track change of ≈ 1e-15) and its amplitudes scaled by
+   1 + 3e-14 (a change of the angle addition's size), each with the size of its track change.
 
     .venv/bin/python benchmarks/bench_irregularity.py [--repeat N] [--km KM]
 """
@@ -38,14 +39,20 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "models" / "s1002_60e1_tangent.toml"
-MODES = ("direct", "angle addition", "direct reversed")
+MODES = ("direct", "angle addition", "direct reversed", "direct scaled")
 CASE_DURATION_S = 9.5  # settling 0.5 s + max_average_duration_s 8 s + one chunk of 1 s (the nominal model)
 
 
-def direct_samples(spec, x_start, x_end, *, reverse=False, **kw):
+#: relative change of the amplitudes of the "direct scaled" control: the size of the angle addition's change
+#: of the track (part 1: 1-5e-14 of each column's largest value)
+SCALE_CONTROL = 3e-14
+
+
+def direct_samples(spec, x_start, x_end, *, reverse=False, scale=0.0, **kw):
     """``sample_irregularity`` as it was before the angle addition: cos and sin of every argument, each
     sample's sums by einsum (no BLAS); the same grid and margins as railwear's. ``reverse``: the components
-    summed in the reverse order (the same sums, another rounding: what a pure round-off change does)."""
+    summed in the reverse order (the same sums, another rounding); ``scale``: every amplitude times
+    (1 + scale). Both are controls of a track change at round-off level."""
     import math
 
     from railwear.dynamics.irregularity import (SAMPLES_PER_MIN_WAVELENGTH, IrregularitySamples,
@@ -60,6 +67,9 @@ def direct_samples(spec, x_start, x_end, *, reverse=False, **kw):
     c = irregularity_components(spec, seed=kw.get("seed"))
     if reverse:
         c = type(c)(*(np.ascontiguousarray(f[::-1]) for f in c))
+    if scale:
+        c = c._replace(lateral_amplitude=c.lateral_amplitude * (1.0 + scale),
+                       vertical_amplitude=c.vertical_amplitude * (1.0 + scale))
     arg_l = np.outer(x, c.wavenumber) + c.lateral_phase
     arg_v = np.outer(x, c.wavenumber) + c.vertical_phase
     vals = np.empty((n, 4))
@@ -70,7 +80,7 @@ def direct_samples(spec, x_start, x_end, *, reverse=False, **kw):
     return IrregularitySamples(float(k0 * dx), float(dx), vals)
 
 
-def patch_direct(reverse: bool = False) -> None:
+def patch_direct(reverse: bool = False, scale: float = 0.0) -> None:
     """Every simulation builder of this process samples its track by :func:`direct_samples`."""
     import functools
 
@@ -79,7 +89,7 @@ def patch_direct(reverse: bool = False) -> None:
     import railwear.vehicle.assembly as assembly
 
     for mod in (system, reduced, assembly):
-        mod.sample_irregularity = functools.partial(direct_samples, reverse=reverse)
+        mod.sample_irregularity = functools.partial(direct_samples, reverse=reverse, scale=scale)
 
 
 def _least(fn, repeat):
@@ -136,8 +146,8 @@ def child(mode: str, km: float, out: str) -> None:
     import railwear
     import railwear.wear
 
-    if mode.startswith("direct"):
-        patch_direct(reverse=mode == "direct reversed")  # before the fork: the workers inherit it
+    if mode.startswith("direct"):  # before the fork: the workers inherit it
+        patch_direct(reverse=mode == "direct reversed", scale=SCALE_CONTROL if mode == "direct scaled" else 0.0)
     model = railwear.load_model(MODEL)
     model = dataclasses.replace(model, wear=dataclasses.replace(model.wear, target_distance_km=km))
     w = time.perf_counter()
@@ -184,16 +194,32 @@ def predictions(km: float) -> None:
             if p.returncode != 0:
                 raise SystemExit(f"{mode} run failed:\n{p.stderr[-2000:]}")
             res[mode] = json.loads(p.stdout.strip().splitlines()[-1])
-        diff = _difference(Path(tmp) / "direct", Path(tmp) / "angle_addition")
-        noise = _difference(Path(tmp) / "direct", Path(tmp) / "direct_reversed")
+        diffs = {m: _difference(Path(tmp) / "direct", Path(tmp) / m.replace(" ", "_")) for m in MODES[1:]}
     a, b = res["direct"], res["angle addition"]
     print(f"3. nominal wear prediction to {km:g} km, fresh processes (driver + workers): CPU direct {a['cpu']:.1f} s, "
           f"angle addition {b['cpu']:.1f} s, ratio {a['cpu'] / b['cpu']:.2f}; wall {a['wall']:.1f} / {b['wall']:.1f} s; "
-          f"largest difference of the step results relative to each field's largest value: "
-          + ", ".join(f"{k} {v:.1e}" for k, v in diff.items()))
-    print("   the same between the direct method and the direct method with its components summed in reverse "
-          "order (a pure round-off change of the track, amplified by the dynamics alike): "
-          + ", ".join(f"{k} {v:.1e}" for k, v in noise.items()))
+          "difference of the step results from the direct method's:")
+    track = track_changes()
+    print(f"   {'run':>16} {'track change':>13} " + " ".join(f"{k:>17}" for k in FIELDS))
+    for m, d in diffs.items():
+        print(f"   {m:>16} {track[m]:>13.1e} " + " ".join(f"{d[k]:>17.1e}" for k in FIELDS))
+    print("   (each figure relative to the field's largest value; track change: the largest over the four columns "
+          "of a wear-step case's track, relative to the column's largest value)")
+
+
+def track_changes() -> dict:
+    """The largest change of a wear-step case's track (over its four columns, relative to each column's
+    largest value) of each run of part 3 against the direct method."""
+    import railwear
+    from railwear.dynamics.irregularity import sample_irregularity
+
+    spec = railwear.load_model(MODEL).track.irregularity
+    x1 = CASE_DURATION_S * 44.44 * 1.2  # the horizon of part 1, to within its margins
+    ref = direct_samples(spec, 0.0, x1).values
+    runs = {"angle addition": sample_irregularity(spec, 0.0, x1).values,
+            "direct reversed": direct_samples(spec, 0.0, x1, reverse=True).values,
+            "direct scaled": direct_samples(spec, 0.0, x1, scale=SCALE_CONTROL).values}
+    return {m: float(np.max(np.abs(v - ref).max(axis=0) / np.abs(ref).max(axis=0))) for m, v in runs.items()}
 
 
 if __name__ == "__main__":

@@ -37,7 +37,8 @@ from railwear._cache_guard import PACKAGE_DIR, cache_key, sweep_in_tree
 PRUNE_AGE_S = 3600.0
 #: the kernel modules a wear run compiles (railwear run); used by :func:`kernels_cold`
 RUN_KERNEL_MODULES = ("railwear.dynamics._kernels", "railwear.geometry._search_kernels",
-                      "railwear.evolution._graph_kernels", "railwear.contact._kernels")
+                      "railwear.evolution._graph_kernels", "railwear.contact._kernels",
+                      "railwear.dynamics._irregularity_kernels")
 
 _state = {"installed": False, "error": None}
 

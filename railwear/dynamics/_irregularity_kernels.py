@@ -2,7 +2,7 @@
 
 ``railwear.dynamics.irregularity.sample_irregularity`` samples y(x) = Σ_j A_j cos(Ω_j x + θ_j) (and the
 vertical one, and both slopes) at x_g = g·dx, g an integer. Evaluating a cosine and a sine per sample and
-component was 76 % of a simulation's build (0.3 CPU s for a wear step's 8.5 s horizon; docs/performance.md).
+component was 76 % of a simulation's build (0.3 CPU s for a wear step's 9.5 s horizon; docs/performance.md).
 Here the grid is cut into blocks of ``block`` samples anchored at the global indices g_a = a·block (so a
 sample's value depends on g alone, never on where a sampled stretch starts), and
 

@@ -125,7 +125,13 @@ class IrregularitySamples(NamedTuple):
         return np.stack([np.interp(x, xs, self.values[:, f]) for f in range(4)], axis=-1)
 
 
-ANCHOR_BLOCK = 64  # samples per anchor of the angle addition (railwear/dynamics/_irregularity_kernels.py)
+# samples per anchor of the angle addition (railwear/dynamics/_irregularity_kernels.py): the NumPy cos/sin
+# count is 2·(2·n_comp)·n/B for the anchors plus 2·n_comp·B for the offsets, least at B = sqrt(2n) (≈ 90 for
+# a wear step's 4,110 samples); 64 is within 7 % of that least count for 1,000-4,500 samples, and even at
+# 16,000 samples (1.6x the least count) it evaluates 1/57 of the direct method's 2·(2·n_comp)·n
+ANCHOR_BLOCK = 64
+# the grid index g of x_g = g·dx must be an exact integer in float64 (|g| < 2^53), or the samples repeat
+MAX_GRID_INDEX = 2**53
 
 
 def _psd_samples(c: IrregularityComponents, k0: int, n: int, dx: float) -> np.ndarray:
@@ -188,10 +194,15 @@ def sample_irregularity(spec, x_start: float, x_end: float, *,
     # the grid is anchored at x = 0 (x_k = k·dx), so that every chunk of a continued run interpolates the
     # same samples: one track, whatever the chunking (a grid starting at each chunk's own start gave
     # chunked runs a slightly different interpolated track, 2e-5 m apart after 0.2 s)
+    if max(abs(x_start), abs(x_end)) / dx + 3 >= MAX_GRID_INDEX:
+        raise ValueError(f"x_start, x_end: expected |x| / dx below 2^53 (the sampling grid's index), got "
+                         f"{x_start}, {x_end} m at dx = {dx} m")
     k0 = int(math.floor((x_start - margin) / dx))
     x0 = k0 * dx
     n = int(math.ceil((x_end + margin - x0) / dx)) + 1
-    x = x0 + dx * np.arange(n)
+    # every sample at x_g = g·dx of its own global index g (one rounding), so that overlapping stretches agree
+    # bit for bit whatever their start
+    x = (k0 + np.arange(n)) * dx
     vals = np.zeros((n, 4))
     if kind == "psd":
         vals = _psd_samples(irregularity_components(spec, seed=seed), k0, n, dx)

@@ -40,6 +40,10 @@ WINDOW_TIME_SLACK_S = 1e-12
 _TINY_ENERGY_J = 1e-300  # [J] floor of the energy check's scale (a run without any work: error 0, not NaN)
 _NO_STATE = np.full(6, np.nan)  # the state in a failure message when it could not be read
 _NO_STATE.flags.writeable = False
+# the pre-step function's indices, bound once (it runs once per step)
+_L_CALLS, _L_XG, _L_VG, _L_OUT_OF_TABLE = K.L_CALLS, K.L_XG, K.L_VG, K.L_OUT_OF_TABLE
+_STAGES = K.RK44_STAGES
+_P_WEIGHT = K.P_WEIGHT
 
 
 class _Recorder:
@@ -85,15 +89,16 @@ class _Recorder:
         self.i_body = mbs.GetNodeODE2Index(system.body_node)
         self.i_guide = mbs.GetNodeODE2Index(system.guide_node)
         self.follow = system.plan is not None and not system.plan.constant  # a design line with sections
+        # the pre-step function runs once per step: its look-ups are bound here (``mbs.systemData`` alone
+        # costs ≈ 1 µs per access), and its output rows are kept as Exudyn's own fresh arrays and a copy
+        # of the ledger, written into the row arrays at once by :meth:`flush` (≈ 8 µs less per step than
+        # storing each row's fields one by one; docs/performance.md, "The pre-step's rows")
+        self._sd = mbs.systemData
+        self._pending = []
 
     @property
     def rotvec(self):
         return self.q[:, 3:6]
-
-    def _body(self, q_all, qd_all):
-        """The wheelset node's (q (6,), qd (6,)) as float arrays of their own out of Exudyn's vectors."""
-        i = self.i_body
-        return (np.array(q_all[i:i + 6], dtype=float), np.array(qd_all[i:i + 6], dtype=float))
 
     def _state(self):
         sd = self.sys.mbs.systemData
@@ -177,48 +182,82 @@ class _Recorder:
 
     def prestep(self, mbs, t):
         t_state = t - self.h
-        q = qd = _NO_STATE
+        q_all = qd_all = None
         try:
-            # every step only the guide state is needed; the body's 6 coordinates are copied out only
-            # on the output steps (and on a failure, for the message)
-            sd = self.sys.mbs.systemData
+            # every step only the guide state is needed; the body's 6 coordinates are taken out only on
+            # the output steps (and on a failure, for the message)
+            sd = self._sd
             q_all = sd.GetODE2Coordinates()
             qd_all = sd.GetODE2Coordinates_t()
             ledger = self.ledger
+            k = self.k
+            if ledger[_L_CALLS] != _STAGES * k:  # the stage ledger needs exactly 4 force calls per step
+                raise RuntimeError(f"unexpected RK44 stage sequence: {int(ledger[_L_CALLS])} force calls before "
+                                   f"step {k}, expected {_STAGES * k} (4 per step)")
             ig = self.i_guide
-            calls = int(ledger[K.L_CALLS])
-            if calls != K.RK44_STAGES * self.k:  # the stage ledger needs exactly 4 force calls per step
-                q, qd = self._body(q_all, qd_all)
-                raise RuntimeError(f"unexpected RK44 stage sequence: {calls} force calls before step {self.k}, "
-                                   f"expected {K.RK44_STAGES * self.k} (4 per step)")
-            xg = float(q_all[ig])
-            vg = float(qd_all[ig])
-            ledger[K.L_XG] = xg
-            ledger[K.L_VG] = vg
+            ledger[_L_XG] = q_all[ig]
+            ledger[_L_VG] = qd_all[ig]
             if self.follow:
-                self._follow_line(xg + 0.5 * self.h * vg, q_all)
-            if self.k % self.every == 0:
-                # views: Exudyn hands out fresh arrays of its own (owndata) at every call, nothing else
-                # writes into them, so the row and a failure's record need no copy of their own
-                i = self.i_body
-                q, qd = q_all[i:i + 6], qd_all[i:i + 6]
+                self._follow_line(float(q_all[ig]) + 0.5 * self.h * float(qd_all[ig]), q_all)
+            if k % self.every == 0:
                 if self.tap is None:
-                    self.sample(t_state, q, qd, xg, vg)
+                    i = self.i_body
+                    self.sample(t_state, q_all[i:i + 6], qd_all[i:i + 6], float(q_all[ig]), float(qd_all[ig]))
                 else:
-                    row = self._store(t_state, q, qd, xg, vg)
-                    if row is not None:  # the step's first force call (stage 1 at t_n) fills the record
+                    row = self.row
+                    if row < self.nt:
+                        # Exudyn hands out fresh arrays of its own (owndata) at every call and nothing else
+                        # writes into them, so the row keeps them; the ledger moves on, so it is copied
+                        s = self.sys
+                        self._pending.append((row, t_state, q_all, qd_all, ledger.copy(), s.params[_P_WEIGHT],
+                                              s.external_energy))
+                        self.row = row + 1
+                        # the step's first force call (stage 1 at t_n) fills the record
                         self.tap[0] = (self.recs[row], self.patch[row])
-            self.k += 1
+            self.k = k + 1
         except BaseException as exc:
             if not self.sys.failure:
-                self.sys.failure.update(time=self.sys.t0 + t_state, q=q, qd=qd, error=exc)
+                self.sys.failure.update(time=self.sys.t0 + t_state, q=self._body_of(q_all),
+                                        qd=self._body_of(qd_all), error=exc)
             raise
-        if self.ledger[K.L_OUT_OF_TABLE] != 0.0:
+        if self.ledger[_L_OUT_OF_TABLE] != 0.0:
             self.stop_reason = (f"lateral shift left the contact table range [{self.sys.params[K.P_YMIN]:.4g}, "
                                 f"{self.sys.params[K.P_YMAX]:.4g}] m at t = {self.sys.t0 + t_state:.6g} s")
-            self._untap(q, qd, t_state)
+            self._untap(self._body_of(q_all), self._body_of(qd_all), t_state)
             return False
         return True
+
+    def _body_of(self, values):
+        """The wheelset node's 6 entries of Exudyn's coordinate vector ``values`` (None: not read)."""
+        if values is None:
+            return _NO_STATE
+        i = self.i_body
+        return values[i:i + 6]
+
+    def flush(self) -> None:
+        """Write the output rows kept by the pre-step function into the row arrays (t, q, qd, aux), each
+        value as :meth:`_store` would have written it: the state from Exudyn's arrays, the running
+        energies from the ledger's copy at the row's step (the same sums, element by element)."""
+        pending = self._pending
+        if not pending:
+            return
+        self._pending = []
+        rows = np.array([p[0] for p in pending], dtype=np.intp)
+        q_all = np.array([p[2] for p in pending])
+        qd_all = np.array([p[3] for p in pending])
+        led = np.array([p[4] for p in pending])
+        i, ig = self.i_body, self.i_guide
+        self.t[rows] = [p[1] for p in pending]
+        self.q[rows] = q_all[:, i:i + 6]
+        self.qd[rows] = qd_all[:, i:i + 6]
+        aux = self.aux
+        aux[rows, _A_XG] = q_all[:, ig]
+        aux[rows, _A_VG] = qd_all[:, ig]
+        aux[rows, _A_WEIGHT] = [p[5] for p in pending]
+        aux[rows, _A_EXT] = np.array([p[6] for p in pending], dtype=float) + led[:, K.L_E_FRAME]
+        aux[rows, _A_TOW] = led[:, K.L_E_TOW]
+        aux[rows, _A_PATCH] = led[:, K.L_E_PATCH]
+        aux[rows, _A_DAMP] = led[:, K.L_E_DAMP]
 
     def _untap(self, q, qd, t_state) -> None:
         """The solver stops before the step's force calls: fill a row still waiting for its record."""
@@ -456,6 +495,7 @@ def _solve(system: WheelsetSystem, duration: float, solution_file, solution_inte
     ok = solve_rk44(system.mbs, s, lambda exc: _failure(system, exc))
     if system.failure:
         raise _failure(system, None)
+    rec.flush()  # the rows the pre-step function kept, before anything reads or adds a row
     status, message = "ok", f"{n_steps} RK44 steps of {h:.4g} s ({system.step.limiting_mode} limited)"
     if rec.stop_reason:
         status, message = "left_table_range", rec.stop_reason

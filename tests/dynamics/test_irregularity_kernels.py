@@ -8,8 +8,6 @@ NUMBA_DISABLE_JIT=1 runs).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -41,24 +39,31 @@ def test_angle_addition_equals_the_exact_sum_to_round_off():
     new = _psd_samples(c, int(g[0]), g.size, DX)
     old = _direct(c, g, np.float64)  # the samples before the angle addition (direct cos/sin, float64)
     scale = np.abs(old).max(axis=0)
-    if np.finfo(np.longdouble).eps < np.finfo(np.float64).eps:
-        exact = _direct(c, g, np.longdouble)
-        err_new = (np.abs(new - exact).max(axis=0) / scale).astype(float)
-        err_old = (np.abs(old - exact).max(axis=0) / scale).astype(float)
-        # measured (x = -25 ... 1,000 m): new 1.3-4.5e-14, old 1.7-4.9e-14 of each column's largest value
-        assert np.all(err_new < 1e-13), err_new
-        assert np.all(err_new < 3.0 * err_old + 1e-15), (err_new, err_old)
     np.testing.assert_array_less(np.abs(new - old).max(axis=0) / scale, 1e-13)
+    if not np.finfo(np.longdouble).eps < np.finfo(np.float64).eps:
+        pytest.skip("no long double wider than float64 here: the exact reference is not available")
+    exact = _direct(c, g, np.longdouble)
+    err_new = (np.abs(new - exact).max(axis=0) / scale).astype(float)
+    err_old = (np.abs(old - exact).max(axis=0) / scale).astype(float)
+    # measured (x = -25 ... 1,000 m): new 1.3-4.5e-14, old 1.7-4.9e-14 of each column's largest value
+    assert np.all(err_new < 1e-13), err_new
+    assert np.all(err_new < 3.0 * err_old + 1e-15), (err_new, err_old)
 
 
-def test_a_sample_depends_on_its_grid_index_alone():
+SINE = IrregularitySpec(kind="sine", amplitude_m=0.002, wavelength_m=25.0)
+
+
+@pytest.mark.parametrize("spec, dx", [(PSD, None), (PSD, 0.1), (PSD, 1.0 / 24.0), (SINE, None)])
+def test_a_sample_depends_on_its_grid_index_alone(spec, dx):
     # stretches starting anywhere (inside a block, at a block's start, before x = 0) give the same
-    # samples bit for bit where they overlap: a continued run's chunks see one track
-    long = sample_irregularity(PSD, -50.0, 900.0)
+    # samples bit for bit where they overlap: a continued run's chunks see one track. With the default
+    # dx = 3/24 m (exact in binary) the grid x0 + k·dx of before agreed too; with dx = 0.1 or 1/24 m (and the
+    # sine's default λ/24) it did not (0 of 5 overlaps equal; the review of 2026-12-18)
+    long = sample_irregularity(spec, -50.0, 900.0, dx=dx)
     k_long = round(long.x0 / long.dx)
-    for x_start, x_end in ((0.0, 100.0), (37.3, 412.9), (-20.0, 5.0), (ANCHOR_BLOCK * DX, 2 * ANCHOR_BLOCK * DX),
-                           (611.0, 611.0)):
-        s = sample_irregularity(PSD, x_start, x_end)
+    block = ANCHOR_BLOCK * long.dx
+    for x_start, x_end in ((0.0, 100.0), (37.3, 412.9), (-20.0, 5.0), (block, 2 * block), (611.0, 611.0)):
+        s = sample_irregularity(spec, x_start, x_end, dx=dx)
         k = round(s.x0 / s.dx)
         assert s.x0 == k * s.dx
         np.testing.assert_array_equal(s.values, long.values[k - k_long:k - k_long + s.values.shape[0]])
@@ -86,8 +91,12 @@ def test_plain_python_gives_the_compiled_sums(g0):
             c.vertical_amplitude * c.wavenumber)
     jit, py = np.empty((n, 4)), np.empty((n, 4))
     IK.cosine_sums(*args, jit)
-    IK.cosine_sums.py_func(*args, py)
+    getattr(IK.cosine_sums, "py_func", IK.cosine_sums)(*args, py)  # under NUMBA_DISABLE_JIT=1 both are Python
     np.testing.assert_array_equal(jit, py)
     exact = _direct(c, np.arange(g0, g0 + n), np.float64)
     np.testing.assert_allclose(jit, exact, rtol=0, atol=1e-13 * np.abs(exact).max())
-    assert math.isfinite(float(jit.sum()))
+
+
+def test_a_grid_index_beyond_float64_integers_is_refused():
+    with pytest.raises(ValueError, match="x_start, x_end"):
+        sample_irregularity(PSD, 1e20, 1e20 + 1.0)

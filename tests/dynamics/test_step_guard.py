@@ -210,7 +210,7 @@ def test_single_wheelset_runs_are_checked(monkeypatch):
     # starts from it): 0.81 s, 0.45 s, 0.22 s after three round-off changes of the track in 2026-12, so the
     # shorter run is taken from this run's own exit time
     t_left = float(gone.t[-1])
-    assert 0.05 < t_left < 1.0
+    assert 0.05 < t_left < 0.95  # it leaves well before the run's end
     with pytest.raises(SimulationError, match="step 3 ms is beyond RK4's stability limit of the 'vertical Hertz'"):
         simulate(model, 0.5 * t_left, time_step=3.0e-3)
     assert simulate(model, 1.0, time_step=2.0e-3).status == "ok"
