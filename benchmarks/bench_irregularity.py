@@ -36,6 +36,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _timing import least_cpu_s
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "models" / "s1002_60e1_tangent.toml"
@@ -92,15 +93,6 @@ def patch_direct(reverse: bool = False, scale: float = 0.0) -> None:
         mod.sample_irregularity = functools.partial(direct_samples, reverse=reverse, scale=scale)
 
 
-def _least(fn, repeat):
-    best = float("inf")
-    for _ in range(repeat):
-        c = time.process_time()
-        fn()
-        best = min(best, time.process_time() - c)
-    return best
-
-
 def samples_and_builds(repeat: int) -> None:
     import railwear
     import railwear.dynamics.system as system
@@ -121,8 +113,8 @@ def samples_and_builds(repeat: int) -> None:
     for label, end in (("one wear-step case", x1), ("10 × that", x0 + 10 * (x1 - x0))):
         new = sample_irregularity(spec, x0, end)
         old = direct_samples(spec, x0, end)
-        t_old = _least(lambda: direct_samples(spec, x0, end), repeat)
-        t_new = _least(lambda: sample_irregularity(spec, x0, end), repeat)
+        t_old = least_cpu_s(lambda: direct_samples(spec, x0, end), repeat)
+        t_new = least_cpu_s(lambda: sample_irregularity(spec, x0, end), repeat)
         diff = float(np.max(np.abs(new.values - old.values).max(axis=0) / np.abs(old.values).max(axis=0)))
         print(f"   {label:>28} {new.values.shape[0]:>8} {1e3 * t_old:>12.1f} {1e3 * t_new:>20.1f} "
               f"{t_old / t_new:>6.1f} {diff:>22.1e}")

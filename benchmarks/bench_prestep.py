@@ -5,7 +5,9 @@ Exudyn calls the pre-step function once per RK44 step (railwear/dynamics/simulat
 Until 2026-12-18 it fetched ``mbs.systemData`` at every call and wrote each output row's time, state and
 running energies into the row arrays one field at a time; now it binds ``systemData`` once, keeps Exudyn's
 fresh coordinate arrays and a copy of the ledger per row, and ``flush`` writes all rows after the solve.
-The "before" function below is that earlier body (without its error branches), patched in for the A/B.
+The "before" function below is that earlier body (without its error branches and without the design-line
+follow, which the tangent nominal model does not use), patched in for the A/B. The rows' bookkeeping on
+curves, design lines and with an extra force is pinned by tests/dynamics/test_recorder_rows.py.
 
 In one process, on the nominal model (models/s1002_60e1_tangent.toml, contact table prebuilt; 1 ms steps,
 a row per step): the in-run cost of one pre-step call (``time.perf_counter`` around each call, the mean over

@@ -188,8 +188,8 @@ def sample_irregularity(spec, x_start: float, x_end: float, *,
             dx = spec.wavelength_m / SAMPLES_PER_MIN_WAVELENGTH
         else:
             dx = 0.1
-    if not dx > 0:
-        raise ValueError(f"dx must be > 0, got {dx}")
+    if not (math.isfinite(dx) and dx > 0):
+        raise ValueError(f"dx must be finite and > 0, got {dx}")
     margin = 2 * dx
     # the grid is anchored at x = 0 (x_k = k·dx), so that every chunk of a continued run interpolates the
     # same samples: one track, whatever the chunking (a grid starting at each chunk's own start gave

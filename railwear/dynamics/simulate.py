@@ -51,12 +51,15 @@ class _Recorder:
 
     Every step it hands the guide state at t_n to the stage ledger of the kernel (which integrates
     towing, patch and damper power and books the line energy at the RK44 stages with the integrator's
-    weights, see railwear.dynamics._kernels). Every ``every`` steps it stores one output row at t_n: the
-    state and the running energies here, and the kernel's record and patch outputs from the step's first
-    force call, the RK44 stage at (t_n, q_n, q_t n) itself (the force function's ``tap``,
-    railwear/dynamics/system.py): no extra kernel evaluation per row (issue 13). A force function without a
-    tap (the surface system) gets the old treatment: one kernel evaluation at t_n per row. The rows'
-    scalars (energies, powers) are formed once at the end, vectorised (:meth:`scalars`).
+    weights, see railwear.dynamics._kernels). Every ``every`` steps it takes one output row at t_n: the
+    state and the running energies here, kept as Exudyn's own arrays and a copy of the ledger until
+    :meth:`flush` writes them into the row arrays after the solve (issue 13), and the kernel's record and
+    patch outputs from the step's first force call, the RK44 stage at (t_n, q_n, q_t n) itself (the force
+    function's ``tap``, railwear/dynamics/system.py): no extra kernel evaluation per row. A force function
+    without a tap (the surface system) gets the old treatment: the row stored at once and one kernel
+    evaluation at t_n per row. The rows' scalars (energies, powers) are formed once at the end, vectorised
+    (:meth:`scalars`). Every reader of the row arrays (t, q, qd, aux) runs after :meth:`flush`; :meth:`_store`
+    and :meth:`scalars` flush first themselves.
     """
 
     def __init__(self, system: WheelsetSystem, n_steps: int, every: int):
@@ -109,6 +112,7 @@ class _Recorder:
 
     def _store(self, t_state: float, q, qd, xg, vg):
         """Store the row's state and running energies; returns its index (None when the rows are full)."""
+        self.flush()  # the rows kept by the pre-step come first
         row = self.row
         if row >= self.nt:
             return None
@@ -141,6 +145,7 @@ class _Recorder:
 
     def scalars(self) -> np.ndarray:
         """(rows, _N_SCALARS) the rows' time series, energies and powers (the columns above)."""
+        self.flush()
         s = self.sys
         n = self.row
         q, qd, r, a = self.q[:n], self.qd[:n], self.recs[:n], self.aux[:n]
