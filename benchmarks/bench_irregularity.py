@@ -28,20 +28,17 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from _prediction_runs import NOMINAL_MODEL, nominal_model, process_cpu_s, run_child, step_differences
 from _timing import least_cpu_s
 
-ROOT = Path(__file__).resolve().parents[1]
-MODEL = ROOT / "models" / "s1002_60e1_tangent.toml"
+from railwear.dynamics.irregularity import DEFAULT_COMPONENTS, SAMPLES_PER_MIN_WAVELENGTH
+
 MODES = ("direct", "angle addition", "direct reversed", "direct scaled")
-CASE_DURATION_S = 9.5  # settling 0.5 s + max_average_duration_s 8 s + one chunk of 1 s (the nominal model)
 
 
 #: relative change of the amplitudes of the "direct scaled" control: the size of the angle addition's change
@@ -56,14 +53,14 @@ def direct_samples(spec, x_start, x_end, *, reverse=False, scale=0.0, **kw):
     (1 + scale). Both are controls of a track change at round-off level."""
     import math
 
-    from railwear.dynamics.irregularity import (SAMPLES_PER_MIN_WAVELENGTH, IrregularitySamples,
-                                                irregularity_components, sample_irregularity)
+    from railwear.dynamics.irregularity import IrregularitySamples, irregularity_components, sample_irregularity
 
     if spec is None or spec.kind != "psd" or kw.get("function") is not None or kw.get("dx") is not None:
         return sample_irregularity(spec, x_start, x_end, **kw)
     dx = spec.min_wavelength_m / SAMPLES_PER_MIN_WAVELENGTH
-    k0 = int(math.floor((x_start - 2 * dx) / dx))
-    n = int(math.ceil((x_end + 2 * dx - k0 * dx) / dx)) + 1
+    margin = 2 * dx  # railwear's margin of two samples on either side
+    k0 = int(math.floor((x_start - margin) / dx))
+    n = int(math.ceil((x_end + margin - k0 * dx) / dx)) + 1
     x = k0 * dx + dx * np.arange(n)
     c = irregularity_components(spec, seed=kw.get("seed"))
     if reverse:
@@ -94,19 +91,13 @@ def patch_direct(reverse: bool = False, scale: float = 0.0) -> None:
 
 
 def samples_and_builds(repeat: int) -> None:
-    import railwear
     import railwear.dynamics.system as system
     from railwear.dynamics.irregularity import sample_irregularity
 
-    from railwear.wear import _adapters
-
-    model = railwear.load_model(MODEL)
+    model, table, x0, x1 = case_stretch()
     spec = model.track.irregularity
-    table = _adapters.build_table(model, _adapters.initial_wheel_profiles(model))  # the driver builds its own
-    horizon = system.build_system(model, duration=CASE_DURATION_S, table=table).irregularity  # the stretch
-    x0 = horizon.x0
-    x1 = horizon.x0 + horizon.dx * (horizon.values.shape[0] - 1)
-    print(f"1. samples of the nominal track ({spec.psd}, 400 components per direction, dx {horizon.dx} m), "
+    dx = spec.min_wavelength_m / SAMPLES_PER_MIN_WAVELENGTH
+    print(f"1. samples of the nominal track ({spec.psd}, {DEFAULT_COMPONENTS} components per direction, dx {dx} m), "
           f"least CPU of {repeat}:")
     print(f"   {'stretch':>28} {'samples':>8} {'direct [ms]':>12} {'angle addition [ms]':>20} {'ratio':>6} "
           f"{'max difference (rel.)':>22}")
@@ -124,69 +115,36 @@ def samples_and_builds(repeat: int) -> None:
         for mode in rows:
             system.sample_irregularity = direct_samples if mode == "direct" else real
             c = time.process_time()
-            system.build_system(model, duration=CASE_DURATION_S, table=table)
+            system.build_system(model, duration=case_horizon_s(model), table=table)
             rows[mode].append(time.process_time() - c)
     system.sample_irregularity = real
     t_old, t_new = min(rows["direct"]), min(rows["angle addition"])
-    print(f"2. build_system(duration={CASE_DURATION_S} s, table prebuilt) of the nominal model, least CPU of {repeat}: "
+    print(f"2. build_system(duration={case_horizon_s(model):g} s, table prebuilt) of the nominal model, least CPU of {repeat}: "
           f"direct {1e3 * t_old:.0f} ms, angle addition {1e3 * t_new:.0f} ms, ratio {t_old / t_new:.2f}")
 
 
 def child(mode: str, km: float, out: str) -> None:
-    import dataclasses
-
-    import railwear
     import railwear.wear
 
     if mode.startswith("direct"):  # before the fork: the workers inherit it
         patch_direct(reverse=mode == "direct reversed", scale=SCALE_CONTROL if mode == "direct scaled" else 0.0)
-    model = railwear.load_model(MODEL)
-    model = dataclasses.replace(model, wear=dataclasses.replace(model.wear, target_distance_km=km))
+    model = nominal_model(km)
     w = time.perf_counter()
     railwear.wear.predict(model, out)
-    ru_s, ru_c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    print(json.dumps({"wall": time.perf_counter() - w,
-                      "cpu": ru_s.ru_utime + ru_s.ru_stime + ru_c.ru_utime + ru_c.ru_stime}))
+    print(json.dumps({"wall": time.perf_counter() - w, "cpu": process_cpu_s()}))
 
 
+#: the step arrays compared: the worn profiles and what the steps removed and dissipated, and the conicity
 FIELDS = ("points_left", "points_right", "depth", "removed_area", "dissipated_energy", "conicity_curve")
 
 
-def _difference(a: Path, b: Path) -> dict:
-    """Per field of the step results (worn profiles, depth, removed area, energy, conicity) the largest
-    difference over the steps relative to the field's largest value; inf when the steps differ in number or
-    shape."""
-    names = sorted(p.name for p in (a / "steps").glob("*.npz"))
-    if names != sorted(p.name for p in (b / "steps").glob("*.npz")):
-        return {k: float("inf") for k in FIELDS}
-    worst = dict.fromkeys(FIELDS, 0.0)
-    for name in names:
-        x, y = np.load(a / "steps" / name), np.load(b / "steps" / name)
-        for k in FIELDS:
-            if k in x.files:
-                u, v = np.asarray(x[k], float), np.asarray(y[k], float)
-                if u.shape != v.shape:
-                    worst[k] = float("inf")
-                    continue
-                ok = np.isfinite(u) & np.isfinite(v)
-                if ok.any():
-                    d = float(np.max(np.abs(u[ok] - v[ok])) / max(np.max(np.abs(u[ok])), 1e-300))
-                    worst[k] = max(worst[k], d)
-    return worst
-
-
 def predictions(km: float) -> None:
-    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     res = {}
     with tempfile.TemporaryDirectory() as tmp:
         for mode in MODES:
-            out = Path(tmp) / mode.replace(" ", "_")
-            p = subprocess.run([sys.executable, __file__, "--child", mode, "--km", str(km), "--out", str(out)],
-                               capture_output=True, text=True, env=env, check=False)
-            if p.returncode != 0:
-                raise SystemExit(f"{mode} run failed:\n{p.stderr[-2000:]}")
-            res[mode] = json.loads(p.stdout.strip().splitlines()[-1])
-        diffs = {m: _difference(Path(tmp) / "direct", Path(tmp) / m.replace(" ", "_")) for m in MODES[1:]}
+            res[mode] = run_child(__file__, mode, km, Path(tmp) / mode.replace(" ", "_"))
+        diffs = {m: step_differences(Path(tmp) / "direct", Path(tmp) / m.replace(" ", "_"), FIELDS)
+                 for m in MODES[1:]}
     a, b = res["direct"], res["angle addition"]
     print(f"3. nominal wear prediction to {km:g} km, fresh processes (driver + workers): CPU direct {a['cpu']:.1f} s, "
           f"angle addition {b['cpu']:.1f} s, ratio {a['cpu'] / b['cpu']:.2f}; wall {a['wall']:.1f} / {b['wall']:.1f} s; "
@@ -199,18 +157,37 @@ def predictions(km: float) -> None:
           "of a wear-step case's track, relative to the column's largest value)")
 
 
+def case_horizon_s(model) -> float:
+    """The horizon of a load case's simulation in a wear step [s]: settling, the longest averaging and one
+    chunk (railwear/wear/averaging.py, ``average_case``); 9.5 s for the nominal model."""
+    w = model.wear
+    return w.settle_duration_s + w.max_average_duration_s + w.chunk_duration_s
+
+
+def case_stretch():
+    """(model, its contact table, x0, x1 [m]): the nominal model, and the stretch its builder samples for one
+    wear-step case (``build_system`` over :func:`case_horizon_s`, the table prebuilt, as the driver calls it)."""
+    import railwear
+    import railwear.dynamics.system as system
+    from railwear.wear import _adapters
+
+    model = railwear.load_model(NOMINAL_MODEL)
+    table = _adapters.build_table(model, _adapters.initial_wheel_profiles(model))
+    h = system.build_system(model, duration=case_horizon_s(model), table=table).irregularity
+    return model, table, h.x0, h.x0 + h.dx * (h.values.shape[0] - 1)
+
+
 def track_changes() -> dict:
     """The largest change of a wear-step case's track (over its four columns, relative to each column's
     largest value) of each run of part 3 against the direct method."""
-    import railwear
     from railwear.dynamics.irregularity import sample_irregularity
 
-    spec = railwear.load_model(MODEL).track.irregularity
-    x1 = CASE_DURATION_S * 44.44 * 1.2  # the horizon of part 1, to within its margins
-    ref = direct_samples(spec, 0.0, x1).values
-    runs = {"angle addition": sample_irregularity(spec, 0.0, x1).values,
-            "direct reversed": direct_samples(spec, 0.0, x1, reverse=True).values,
-            "direct scaled": direct_samples(spec, 0.0, x1, scale=SCALE_CONTROL).values}
+    model, _, x0, x1 = case_stretch()
+    spec = model.track.irregularity
+    ref = direct_samples(spec, x0, x1).values
+    runs = {"angle addition": sample_irregularity(spec, x0, x1).values,
+            "direct reversed": direct_samples(spec, x0, x1, reverse=True).values,
+            "direct scaled": direct_samples(spec, x0, x1, scale=SCALE_CONTROL).values}
     return {m: float(np.max(np.abs(v - ref).max(axis=0) / np.abs(ref).max(axis=0))) for m, v in runs.items()}
 
 

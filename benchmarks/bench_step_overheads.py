@@ -28,14 +28,12 @@ import argparse
 import csv
 import json
 import os
-import resource
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from _prediction_runs import nominal_model, process_cpu_s, run_child, step_differences
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "models" / "s1002_60e1_tangent.toml"
@@ -43,9 +41,6 @@ MODEL = ROOT / "models" / "s1002_60e1_tangent.toml"
 
 def child(mode: str, km: float, out: str) -> None:
     """One prediction in this process; prints one JSON line of timings."""
-    import dataclasses
-
-    import railwear
     import railwear.wear
     from railwear.wear import _adapters, averaging
 
@@ -58,53 +53,19 @@ def child(mode: str, km: float, out: str) -> None:
         from railwear.wear import driver
 
         threads.single_threaded_blas = driver.single_threaded_blas = contextlib.nullcontext
-    model = railwear.load_model(MODEL)
-    model = dataclasses.replace(model, wear=dataclasses.replace(model.wear, target_distance_km=km))
+    model = nominal_model(km)
     t0 = time.perf_counter()
     railwear.wear.predict(model, out)
     wall = time.perf_counter() - t0
     with open(Path(out) / "timings.csv", newline="") as f:
         sim = sum(float(r["simulation_time_s"]) for r in csv.DictReader(f) if r["simulation_time_s"])
-    ru_s, ru_c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = ru_s.ru_utime + ru_s.ru_stime + ru_c.ru_utime + ru_c.ru_stime
-    print(json.dumps({"wall": wall, "sim": sim, "cpu": cpu}))
-
-
-def _run(mode: str, km: float, out: Path) -> dict:
-    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-    p = subprocess.run([sys.executable, __file__, "--child", mode, "--km", str(km), "--out", str(out)],
-                       capture_output=True, text=True, env=env, check=False)
-    if p.returncode != 0:
-        raise SystemExit(f"{mode} run failed:\n{p.stderr[-2000:]}")
-    return json.loads(p.stdout.strip().splitlines()[-1])
+    print(json.dumps({"wall": wall, "sim": sim, "cpu": process_cpu_s()}))
 
 
 #: the step arrays compared: the worn profiles and what the step removed and dissipated (the diagnostics that
 #: are themselves round-off, such as the energy ledger's error, are not: their relative change is noise)
 COMPARED = ("points_left", "points_right", "depth", "removed_area", "dissipated_energy", "distance_m",
             "conicity_curve", "rate")
-
-
-def _difference(a: Path, b: Path) -> float:
-    """Largest difference between two results folders relative to the field's largest value, over the
-    step arrays :data:`COMPARED` of every step (0.0: bit for bit the same; inf: shapes or steps differ)."""
-    worst = 0.0
-    steps = sorted(p.name for p in (a / "steps").glob("*.npz"))
-    if steps != sorted(p.name for p in (b / "steps").glob("*.npz")):
-        return float("inf")
-    for name in steps:
-        x, y = np.load(a / "steps" / name), np.load(b / "steps" / name)
-        for k in COMPARED:
-            if k not in x.files:
-                continue
-            u, v = np.asarray(x[k], dtype=float), np.asarray(y[k], dtype=float)
-            if u.shape != v.shape or not np.array_equal(np.isfinite(u), np.isfinite(v)):
-                return float("inf")
-            ok = np.isfinite(u)
-            if ok.any():
-                scale = max(float(np.max(np.abs(u[ok]))), 1e-300)
-                worst = max(worst, float(np.max(np.abs(u[ok] - v[ok]))) / scale)
-    return worst
 
 
 MODES = ("before", "warm-up", "both")
@@ -153,9 +114,9 @@ def main(km: float, rounds: int, alternations: int) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(rounds):
             dirs = {m: Path(tmp) / f"{m}{r}" for m in MODES}
-            res = {m: _run(m, km, dirs[m]) for m in MODES}
-            d_warm = _difference(dirs["before"], dirs["warm-up"])
-            d_both = _difference(dirs["before"], dirs["both"])
+            res = {m: run_child(__file__, m, km, dirs[m]) for m in MODES}
+            d_warm = max(step_differences(dirs["before"], dirs["warm-up"], COMPARED).values())
+            d_both = max(step_differences(dirs["before"], dirs["both"], COMPARED).values())
             ratios.append((res["before"]["sim"] / res["both"]["sim"], res["before"]["cpu"] / res["both"]["cpu"]))
             print(f"{r + 1:>5} " + " ".join(f"{res[m]['sim']:>15.2f}s" for m in MODES) + f" {ratios[-1][0]:>6.2f} "
                   + " ".join(f"{res[m]['cpu']:>11.1f}s" for m in MODES) + f" {ratios[-1][1]:>6.2f}  "

@@ -132,6 +132,7 @@ class IrregularitySamples(NamedTuple):
 ANCHOR_BLOCK = 64
 # the grid index g of x_g = g·dx must be an exact integer in float64 (|g| < 2^53), or the samples repeat
 MAX_GRID_INDEX = 2**53
+MARGIN_SAMPLES = 2  # samples beyond either end of the requested stretch: interpolation there has neighbours
 
 
 def _psd_samples(c: IrregularityComponents, k0: int, n: int, dx: float) -> np.ndarray:
@@ -190,23 +191,24 @@ def sample_irregularity(spec, x_start: float, x_end: float, *,
             dx = 0.1
     if not (math.isfinite(dx) and dx > 0):
         raise ValueError(f"dx must be finite and > 0, got {dx}")
-    margin = 2 * dx
+    margin = MARGIN_SAMPLES * dx
     # the grid is anchored at x = 0 (x_k = k·dx), so that every chunk of a continued run interpolates the
     # same samples: one track, whatever the chunking (a grid starting at each chunk's own start gave
     # chunked runs a slightly different interpolated track, 2e-5 m apart after 0.2 s)
-    if max(abs(x_start), abs(x_end)) / dx + 3 >= MAX_GRID_INDEX:
+    if max(abs(x_start), abs(x_end)) / dx + MARGIN_SAMPLES + 1 >= MAX_GRID_INDEX:  # the margin and the end sample
         raise ValueError(f"x_start, x_end: expected |x| / dx below 2^53 (the sampling grid's index), got "
                          f"{x_start}, {x_end} m at dx = {dx} m")
     k0 = int(math.floor((x_start - margin) / dx))
     x0 = k0 * dx
     n = int(math.ceil((x_end + margin - x0) / dx)) + 1
-    # every sample at x_g = g·dx of its own global index g (one rounding), so that overlapping stretches agree
-    # bit for bit whatever their start
-    x = (k0 + np.arange(n)) * dx
-    vals = np.zeros((n, 4))
     if kind == "psd":
         vals = _psd_samples(irregularity_components(spec, seed=seed), k0, n, dx)
-    elif kind == "sine":
+        return IrregularitySamples(float(x0), float(dx), vals)
+    # every sample at x_g = g·dx of its own global index g (one rounding), so that overlapping stretches agree
+    # bit for bit whatever their start (the PSD kernel's grid too)
+    x = (k0 + np.arange(n)) * dx
+    vals = np.zeros((n, 4))
+    if kind == "sine":
         k = 2 * math.pi / spec.wavelength_m
         amp = spec.amplitude_m
         vals[:, 0] = spec.lateral_scale * amp * np.sin(k * x)

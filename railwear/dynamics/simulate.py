@@ -104,7 +104,7 @@ class _Recorder:
         return self.q[:, 3:6]
 
     def _state(self):
-        sd = self.sys.mbs.systemData
+        sd = self._sd
         q = np.asarray(sd.GetODE2Coordinates())
         qd = np.asarray(sd.GetODE2Coordinates_t())
         i = self.i_body

@@ -24,7 +24,8 @@ from railwear.wear.case_model import case_model
 from railwear.wear.worker_warmup import warm_workers
 
 __all__ = ["CaseAverage", "AveragingWarning", "CaseSetup", "case_setup", "average_case", "average_change",
-           "average_all", "step_seed", "realisation_seed", "WORKERS_ENV", "batch_standard_error", "relative_halfwidth", "projected_halfwidth"]
+           "average_all", "step_seed", "realisation_seed", "WORKERS_ENV", "batch_standard_error",
+           "relative_halfwidth", "projected_halfwidth"]
 
 _SEED_STRIDE = 1_000_003  # prime stride between the seeds of consecutive steps
 _SEED_MODULUS = 2**31 - 1
@@ -551,8 +552,8 @@ def average_all(model, step: int, profiles, tables, *, executor=None) -> list[Ca
     the worker exits and the driver's memory does not grow with the number of simulated time steps (before
     the first fork this process runs the first case for a few steps, so that every worker inherits the
     loaded kernels: railwear.wear.worker_warmup). ``RAILWEAR_WORKERS=0`` runs them in this process. The
-    numbers are the same on every executor: each case is deterministic (its seed comes from the model, the case and the step) and the results come back
-    in the order of the model's load cases."""
+    numbers are the same on every executor: each case is deterministic (its seed comes from the model, the
+    case and the step) and the results come back in the order of the model's load cases."""
     from railwear.sweep.executors import current_load_case_executor
 
     cases = list(model.load_cases)

@@ -16,6 +16,7 @@ import importlib
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import railwear
 from railwear.vehicle.curve import CurveSpec
@@ -91,3 +92,27 @@ def test_rows_keep_the_weight_of_their_own_step_on_a_design_line(monkeypatch):
     weights = [r[3][2] for r in seen]
     assert len(set(weights)) == len(weights)  # a new weight at every row
     _rows_equal(seen, got)
+
+
+def test_a_failure_in_the_pre_step_reports_the_state_of_any_step(monkeypatch):
+    """The state in the failure message is read on every step, not only on output steps (before: NaN
+    there). The design line's load function fails on its 7th call, a step without an output row (20 ms
+    rows at the model's step of well under 20/7 ms)."""
+    import railwear.vehicle.line as line
+    from railwear.dynamics import SimulationError
+
+    real, calls = line.wheelset_line_loads, [0]
+
+    def loads(plan, speed, s_mid, carried):
+        calls[0] += 1
+        if calls[0] == 7:
+            raise RuntimeError("the design line's loads failed")
+        return real(plan, speed, s_mid, carried)
+
+    monkeypatch.setattr(line, "wheelset_line_loads", loads)
+    m = railwear.load_model(REPO / "models" / "manchester_r1200.toml")
+    m = dataclasses.replace(m, vehicle=None, track=dataclasses.replace(m.track, flexibility=None))
+    with pytest.raises(SimulationError, match="the design line's loads failed") as info:
+        S.simulate(m, 0.05, output_interval=0.02)
+    message = str(info.value)
+    assert "x = " in message and "nan" not in message.lower(), message
