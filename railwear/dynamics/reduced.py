@@ -337,7 +337,7 @@ def _make_force_function(system: ReducedSystem):
     ledger, gen, rec = b["ledger"], b["gen"], b["rec"]
     params = b["args"][0]
     tab, scr, active, out, lay = b["packed"]
-    fail, t0 = system.failure, system.t0
+    fail = system.failure
     r_finite, l_bad, l_calls, l_h = R.RR_FINITE, K.L_BAD_STAGE, K.L_CALLS, K.L_H
 
     e_tow, e_patch, e_damp, e_spin = R.RL_E_TOW, R.RL_E_PATCH, R.RL_E_DAMP, R.RL_E_SPIN
@@ -363,7 +363,7 @@ def _make_force_function(system: ReducedSystem):
             return gen
         except BaseException as exc:
             if not fail:
-                fail.update(time=t0 + t, q=qa.copy(), qd=qda.copy(), error=exc)
+                fail.update(time=system.t0 + t, q=qa.copy(), qd=qda.copy(), error=exc)  # t0 moves per chunk
             raise
 
     return force
@@ -460,39 +460,71 @@ def simulate_reduced(model, duration, *, solution_file=None, solution_interval=N
                      **options) -> SimulationResult:
     """:func:`railwear.dynamics.simulate` for ``[simulation].wheelset_model = "reduced"`` (arguments as
     there; validated by the caller)."""
-    from pathlib import Path
-
     system = build_reduced(model, duration=duration, **options)
     try:
-        h = system.step.time_step
-        n_steps, every = step_counts(duration, h, system.output_interval)
-        rec = _Recorder(system, n_steps, every)
-        system.mbs.SetPreStepUserFunction(rec.prestep)
-        s = rk44_settings(n_steps, h, solution_file, solution_interval or system.output_interval)
-        ok = solve_rk44(system.mbs, s, lambda exc: _error(system, exc))
-        if system.failure:
-            raise _error(system, None)
-        status, message = "ok", (f"{n_steps} RK44 steps of {h:.4g} s ({system.step.limiting_mode} limited; reduced "
-                                 f"model)")
-        if rec.stop_reason:
-            status, message = "left_table_range", rec.stop_reason
-        elif not ok:
-            raise SimulationError("Exudyn's SolveDynamic reported failure (reduced wheelset)")
-        t_end = system.mbs.systemData.GetTime()
-        system.buffers["ledger"][K.L_ACTIVE] = 0.0
-        try:
-            rec.sample(t_end, *rec.state())
-        except FloatingPointError as exc:
-            raise _error(system, exc) from exc
-        if status == "ok":  # the step guard: did a creep mode meet a rate beyond the step's stability limit?
-            check_step_growth(system.step_rates, h, rec.patch[:rec.row], system.t0 + rec.rows[:rec.row, 0],
-                              "reduced wheelset", system.step.rates)
-        else:  # the run says what stopped it; a step beyond a static limit is named beside it
-            message = guarded_message(message, system.step.rates, h, "reduced wheelset")
-        return _assemble(system, rec, t_end, status, message, energy_window,
-                         Path(solution_file) if solution_file is not None else None)
+        return solve_reduced(system, duration, solution_file, solution_interval, energy_window)
     finally:
         system.mbs.Reset()
+
+
+def solve_reduced(system: ReducedSystem, duration: float, solution_file=None, solution_interval=None,
+                  energy_window=None) -> SimulationResult:
+    """Run the built reduced system for ``duration`` [s] with RK44 from its initial state (a fresh build, or
+    the state :func:`restart_reduced` made initial): the chunk's :class:`SimulationResult`."""
+    from pathlib import Path
+
+    h = system.step.time_step
+    n_steps, every = step_counts(duration, h, system.output_interval)
+    rec = _Recorder(system, n_steps, every)
+    system.mbs.SetPreStepUserFunction(rec.prestep)
+    s = rk44_settings(n_steps, h, solution_file, solution_interval or system.output_interval)
+    ok = solve_rk44(system.mbs, s, lambda exc: _error(system, exc))
+    if system.failure:
+        raise _error(system, None)
+    status, message = "ok", (f"{n_steps} RK44 steps of {h:.4g} s ({system.step.limiting_mode} limited; reduced "
+                             f"model)")
+    if rec.stop_reason:
+        status, message = "left_table_range", rec.stop_reason
+    elif not ok:
+        raise SimulationError("Exudyn's SolveDynamic reported failure (reduced wheelset)")
+    t_end = system.mbs.systemData.GetTime()
+    system.buffers["ledger"][K.L_ACTIVE] = 0.0
+    # the final row's evaluation must not move the kernel's warm starts (spin correction, load transfer):
+    # a continued chunk (restart_reduced) then starts from those of the last stage, as one long run would
+    scratch = system.buffers["args"][9:13]  # work (warm starts), patch states, patch work, active slots
+    warm = [a.copy() for a in scratch]
+    try:
+        rec.sample(t_end, *rec.state())
+    except FloatingPointError as exc:
+        raise _error(system, exc) from exc
+    for a, kept in zip(scratch, warm):
+        a[...] = kept
+    if status == "ok":  # the step guard: did a creep mode meet a rate beyond the step's stability limit?
+        check_step_growth(system.step_rates, h, rec.patch[:rec.row], system.t0 + rec.rows[:rec.row, 0],
+                          "reduced wheelset", system.step.rates)
+    else:  # the run says what stopped it; a step beyond a static limit is named beside it
+        message = guarded_message(message, system.step.rates, h, "reduced wheelset")
+    return _assemble(system, rec, t_end, status, message, energy_window,
+                     Path(solution_file) if solution_file is not None else None)
+
+
+def restart_reduced(system: ReducedSystem, state: SimulationState) -> None:
+    """Continue a built reduced system from the end of its last chunk (railwear.dynamics.simulate.Simulation,
+    issue 13): Exudyn's present (y, ψ) and rates become its initial ones and its time starts again at 0 (the
+    stage ledger expects it); the absolute time and the distance at solver time 0 move on to ``state``, the
+    chunk's ``final_state`` (x = P_X0 + V t, as a build from that state sets them); the deposits of the last
+    chunk are emptied (each result holds only its own)."""
+    import exudyn as exu
+
+    sd = system.mbs.systemData
+    init = exu.ConfigurationType.Initial
+    sd.SetODE2Coordinates(sd.GetODE2Coordinates(), configuration=init)
+    sd.SetODE2Coordinates_t(sd.GetODE2Coordinates_t(), configuration=init)
+    system.t0 = float(state.time)
+    system.x0 = float(state.q[0])
+    system.params[R.P_X0] = system.x0
+    for key in ("deposit", "deposit_wear"):
+        system.buffers[key][...] = 0.0
 
 
 def _final_state(system: ReducedSystem, rec: _Recorder, t_end: float) -> SimulationState:

@@ -362,8 +362,9 @@ class Simulation:
     RK44 step is the one chosen at the build, pinned for every chunk). ``simulate(model, T)`` is one
     ``advance(T)`` of a fresh handle.
 
-    The reduced wheelset and the vehicle (bogie, car) are run by their own modules: for them each
-    ``advance`` is a fresh ``simulate(..., state=<the previous final state>)`` (rebuilt per chunk, as before).
+    The reduced wheelset is built once too (railwear/dynamics/reduced.py: ``restart_reduced`` hands its own
+    (y, ψ) and rates on, and the kernel's warm starts). The vehicle (bogie, car) is run by its own module: for
+    it each ``advance`` is a fresh ``simulate(..., state=<the previous final state>)`` (rebuilt per chunk).
     Close the handle (``close()`` or a ``with`` block) to free the Exudyn system.
     """
 
@@ -381,11 +382,12 @@ class Simulation:
         self.elapsed = 0.0  # [s] simulated so far
         self.state = state
         self.system = None
+        self.reduced = False
         vehicle = getattr(model, "vehicle", None)
         options = dict(load_case=load_case, wheel_profiles=wheel_profiles, rail_profiles=rail_profiles, table=table,
                        irregularity=irregularity, time_step=time_step, output_interval=output_interval,
                        **build_options)
-        if check_wheelset_model(model) == "reduced" or (vehicle is not None and vehicle.kind != "wheelset"):
+        if vehicle is not None and vehicle.kind != "wheelset":
             self._rebuild = (model, options)  # advance = simulate(..., state=...) per chunk
             return
         self._rebuild = None
@@ -394,7 +396,14 @@ class Simulation:
 
             model = replace(model, simulation=replace(model.simulation, output_interval_s=float(output_interval)))
         options.pop("output_interval")
-        self.system = build_system(model, duration=self.horizon, state=state, graphics=graphics, **options)
+        self.reduced = check_wheelset_model(model) == "reduced"
+        if self.reduced:  # its own module; graphics only when asked (the reduced build refuses them)
+            from .reduced import build_reduced
+
+            extra = {"graphics": graphics} if graphics else {}
+            self.system = build_reduced(model, duration=self.horizon, state=state, **options, **extra)
+        else:
+            self.system = build_system(model, duration=self.horizon, state=state, graphics=graphics, **options)
 
     @property
     def time_step(self) -> float:
@@ -424,9 +433,16 @@ class Simulation:
         if self.elapsed + duration > self.horizon * (1.0 + STEP_COUNT_SLACK) + h:
             raise ValueError(f"duration: {duration:g} s after {self.elapsed:g} s runs past the horizon "
                              f"{self.horizon:g} s this simulation was built for")
-        if self.elapsed > 0.0:
-            _restart(system, self.state)
-        result = _solve(system, duration, solution_file, solution_interval, energy_window)
+        if self.reduced:
+            from .reduced import restart_reduced, solve_reduced
+
+            if self.elapsed > 0.0:
+                restart_reduced(system, self.state)
+            result = solve_reduced(system, duration, solution_file, solution_interval, energy_window)
+        else:
+            if self.elapsed > 0.0:
+                _restart(system, self.state)
+            result = _solve(system, duration, solution_file, solution_interval, energy_window)
         self.state, self.elapsed = result.final_state, self.elapsed + float(result.duration)
         return result
 

@@ -10,6 +10,9 @@ Sources
 
 from __future__ import annotations
 
+import copy
+from functools import lru_cache
+
 import numpy as np
 
 from .profile import Profile
@@ -92,8 +95,7 @@ def s1002(step: float = S1002_ARC_STEP) -> Profile:
     step : float
         Point spacing along the arc [m] of the sampled spline (default 0.1 mm).
     """
-    pts = _sample_by_arc(s1002_function, -0.070, 0.060, step, np.asarray(S1002_BREAKS_MM) * MM)
-    return Profile(pts, "wheel", name="S1002")
+    return _copy_of_built("S1002", float(step))
 
 
 # ---------------------------------------------------------------------------------- rail heads
@@ -146,9 +148,36 @@ def _rail_head_half(name: str, step_mm: float) -> np.ndarray:
 
 
 def _rail(name: str, step: float) -> Profile:
-    half = _rail_head_half(name, step / MM)
-    full = np.concatenate([half[:0:-1] * np.array([-1.0, 1.0]), half])
-    return Profile(full * MM, "rail", name=name)
+    return _copy_of_built(name, float(step))
+
+
+# ---------------------------------------------------------------------------------- built once per process
+# A standard profile is the same for every call with the same step, and its construction (sampling and two
+# spline fits by arc length) costs ~15 ms: a wear step resolved the rails once per simulation build (the
+# reduced wheelset: once per chunk), ~1/7 of the reduced model's wear step (docs/performance.md). Each call
+# returns its own Profile object (name and kind are its own) sharing the built, read-only arrays.
+BUILT_PROFILES_KEPT = 16  # (name, step) pairs kept; more distinct steps are rebuilt as needed
+
+
+@lru_cache(maxsize=BUILT_PROFILES_KEPT)
+def _built(name: str, step: float) -> Profile:
+    if name == "S1002":
+        pts = _sample_by_arc(s1002_function, -0.070, 0.060, step, np.asarray(S1002_BREAKS_MM) * MM)
+        profile = Profile(pts, "wheel", name="S1002")
+    else:
+        half = _rail_head_half(name, step / MM)
+        full = np.concatenate([half[:0:-1] * np.array([-1.0, 1.0]), half])
+        profile = Profile(full * MM, "rail", name=name)
+    for value in vars(profile).values():  # the shared arrays cannot be written through any copy
+        if isinstance(value, np.ndarray):
+            value.setflags(write=False)
+    return profile
+
+
+def _copy_of_built(name: str, step: float) -> Profile:
+    if not (np.isfinite(step) and step > 0):
+        raise ValueError(f"step: expected a point spacing > 0 m, got {step!r}")
+    return copy.copy(_built(name, step))
 
 
 def rail_60e1(step: float = 1e-4) -> Profile:

@@ -93,15 +93,40 @@ def test_bad_input_and_horizon():
         run.advance(0.01)
 
 
-def test_reduced_model_advances_by_rebuilding():
-    """The reduced wheelset is rebuilt per chunk (its own module): the handle hands the state on."""
-    m = _model()
-    m = dataclasses.replace(m, simulation=dataclasses.replace(m.simulation, wheelset_model="reduced"))
-    with Simulation(m, 0.1) as run:
-        a = run.advance(0.04)
-        b = run.advance(0.04)
-    assert b.t[0] == pytest.approx(a.t[-1], abs=1e-12)
-    assert b.lateral_shift[0] == pytest.approx(a.lateral_shift[-1], abs=1e-9)
+def _reduced(m):
+    return dataclasses.replace(m, simulation=dataclasses.replace(m.simulation, wheelset_model="reduced"))
+
+
+def test_reduced_chunks_equal_one_long_run():
+    """The reduced wheelset is built once too (railwear/dynamics/reduced.py, restart_reduced): its chunks are
+    the long run's rows to round-off, as the elastic model's. Rebuilt per chunk (the code before) they were
+    not: the rebuild restarted the kernel's spin and load-transfer warm starts and round-tripped (y, ψ)
+    through the rotation vector, which moved the lateral shift by 3.6e-4, the yaw by 1.2e-3 and the
+    dissipated power by 1.2e-2 of each chunk's largest value over 3 chunks of 0.2 s (measured 2026-12-18)."""
+    m = _reduced(_model())
+    long = simulate(m, 0.6)
+    with Simulation(m, 0.6) as run:
+        chunks = [run.advance(0.2, energy_window=(0.0, 0.2)) for _ in range(3)]
+        h = run.time_step
+    n = chunks[0].t.size - 1
+    for k, c in enumerate(chunks):
+        rows = slice(k * n, k * n + c.t.size)
+        np.testing.assert_allclose(c.t, long.t[rows], rtol=0, atol=1e-12)
+        for name in ("lateral_shift", "yaw", "roll", "vertical", "spin", "dissipated_power") + PATCH[:3]:
+            ref = getattr(long, name)[rows]
+            assert np.max(np.abs(getattr(c, name) - ref)) <= 1e-10 * np.max(np.abs(ref)), name
+    total = sum(c.line_energy for c in chunks)
+    assert np.max(np.abs(total - long.line_energy)) <= 1e-10 * np.max(long.line_energy)
+    np.testing.assert_allclose(chunks[-1].final_state.q, long.final_state.q, rtol=0, atol=1e-12)
+    assert chunks[-1].final_state.time == pytest.approx(long.final_state.time, abs=1e-12)
+    assert h == long.time_step  # pinned at the build
+
+
+def test_reduced_handle_refuses_a_chunk_past_its_horizon():
+    with Simulation(_reduced(_model()), 0.02) as run:
+        run.advance(0.01)
+        with pytest.raises(ValueError, match="horizon"):
+            run.advance(0.05)
 
 
 def test_exudyn_hands_out_fresh_arrays_of_its_own():

@@ -124,3 +124,26 @@ def test_inclined_60e1_agrees_with_en15302_rail_a(shared_data):
     a = read_profile(shared_data / "en15302" / "SUIC519A.dat", kind="rail").points
     shift, dev = _fit_offset(a[a[:, 1] > -0.025], dense)
     assert np.all(np.abs(shift) < 2e-4) and dev < 4e-5
+
+
+@pytest.mark.parametrize("make", [s1002, rail_60e1, rail_54e1])
+def test_a_standard_profile_is_built_once_and_handed_out_as_its_own_object(make):
+    """Built once per process and step (railwear/profiles/standard.py, ``_built``): each call gives a Profile
+    of its own whose arrays equal a fresh construction's bit for bit and cannot be written."""
+    import railwear.profiles.standard as std
+
+    a, b = make(), make()
+    assert a is not b
+    a.name = "renamed"
+    assert b.name != "renamed" and make().name != "renamed"
+    fresh = std._built.__wrapped__(b.name, 1e-4 if make is not s1002 else std.S1002_ARC_STEP)
+    np.testing.assert_array_equal(a.points, fresh.points)
+    np.testing.assert_array_equal(a.s_nodes, fresh.s_nodes)
+    np.testing.assert_array_equal(a.curvature_at(a.s_nodes), fresh.curvature_at(fresh.s_nodes))
+    with pytest.raises(ValueError, match="read-only"):
+        a._points[0, 0] = 1.0
+    coarse = make(step=2e-4)
+    assert len(coarse) < len(a)  # another step is another profile
+    for bad in (0.0, -1e-4, float("nan")):
+        with pytest.raises(ValueError, match="step"):
+            make(step=bad)
