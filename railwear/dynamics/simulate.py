@@ -383,10 +383,12 @@ class Simulation:
         self.state = state
         self.system = None
         self.reduced = False
+        self.stopped = ""  # why the last chunk cannot be continued ("" while it can)
         vehicle = getattr(model, "vehicle", None)
         options = dict(load_case=load_case, wheel_profiles=wheel_profiles, rail_profiles=rail_profiles, table=table,
                        irregularity=irregularity, time_step=time_step, output_interval=output_interval,
                        **build_options)
+        self.reduced = check_wheelset_model(model) == "reduced"  # refused here for a bogie or car
         if vehicle is not None and vehicle.kind != "wheelset":
             self._rebuild = (model, options)  # advance = simulate(..., state=...) per chunk
             return
@@ -396,7 +398,6 @@ class Simulation:
 
             model = replace(model, simulation=replace(model.simulation, output_interval_s=float(output_interval)))
         options.pop("output_interval")
-        self.reduced = check_wheelset_model(model) == "reduced"
         if self.reduced:  # its own module; graphics only when asked (the reduced build refuses them)
             from .reduced import build_reduced
 
@@ -416,14 +417,20 @@ class Simulation:
                 energy_window: tuple[float, float] | None = None) -> SimulationResult:
         """Integrate the next ``duration`` seconds (rounded up to whole steps) and return the chunk's result.
 
-        ValueError when the handle is closed or the chunk would run past the horizon (the track was sampled
-        only that far); arguments as :func:`simulate`."""
+        ValueError when the handle is closed, the chunk would run past the horizon (the track was sampled
+        only that far), or the last chunk did not end "ok" (it raised, or its status says it stopped: the
+        built system holds that chunk's state, not one to go on from); arguments as :func:`simulate`."""
         if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
             raise ValueError(f"duration: expected > 0 s, got {duration!r}")
+        if self.stopped:
+            raise ValueError(f"Simulation.advance: the last chunk {self.stopped}; it cannot be continued (build a "
+                             "new Simulation from a good state)")
         if self._rebuild is not None:
             model, options = self._rebuild
             res = simulate(model, duration, state=self.state, solution_file=solution_file,
                            solution_interval=solution_interval, energy_window=energy_window, **options)
+            if res.status != "ok":
+                self.stopped = f"ended with status {res.status!r} ({res.message})"
             self.state, self.elapsed = res.final_state, self.elapsed + float(res.duration)
             return res
         system = self.system
@@ -433,16 +440,22 @@ class Simulation:
         if self.elapsed + duration > self.horizon * (1.0 + STEP_COUNT_SLACK) + h:
             raise ValueError(f"duration: {duration:g} s after {self.elapsed:g} s runs past the horizon "
                              f"{self.horizon:g} s this simulation was built for")
-        if self.reduced:
-            from .reduced import restart_reduced, solve_reduced
+        try:
+            if self.reduced:
+                from .reduced import restart_reduced, solve_reduced
 
-            if self.elapsed > 0.0:
-                restart_reduced(system, self.state)
-            result = solve_reduced(system, duration, solution_file, solution_interval, energy_window)
-        else:
-            if self.elapsed > 0.0:
-                _restart(system, self.state)
-            result = _solve(system, duration, solution_file, solution_interval, energy_window)
+                if self.elapsed > 0.0:
+                    restart_reduced(system, self.state)
+                result = solve_reduced(system, duration, solution_file, solution_interval, energy_window)
+            else:
+                if self.elapsed > 0.0:
+                    _restart(system, self.state)
+                result = _solve(system, duration, solution_file, solution_interval, energy_window)
+        except BaseException as exc:
+            self.stopped = f"failed ({type(exc).__name__}: {exc})"
+            raise
+        if result.status != "ok":
+            self.stopped = f"ended with status {result.status!r} ({result.message})"
         self.state, self.elapsed = result.final_state, self.elapsed + float(result.duration)
         return result
 

@@ -95,7 +95,7 @@ def s1002(step: float = S1002_ARC_STEP) -> Profile:
     step : float
         Point spacing along the arc [m] of the sampled spline (default 0.1 mm).
     """
-    return _copy_of_built("S1002", float(step))
+    return _copy_of_built("S1002", step)
 
 
 # ---------------------------------------------------------------------------------- rail heads
@@ -148,7 +148,7 @@ def _rail_head_half(name: str, step_mm: float) -> np.ndarray:
 
 
 def _rail(name: str, step: float) -> Profile:
-    return _copy_of_built(name, float(step))
+    return _copy_of_built(name, step)
 
 
 # ---------------------------------------------------------------------------------- built once per process
@@ -168,13 +168,18 @@ def _built(name: str, step: float) -> Profile:
         half = _rail_head_half(name, step / MM)
         full = np.concatenate([half[:0:-1] * np.array([-1.0, 1.0]), half])
         profile = Profile(full * MM, "rail", name=name)
-    for value in vars(profile).values():  # the shared arrays cannot be written through any copy
-        if isinstance(value, np.ndarray):
-            value.setflags(write=False)
+    for value in vars(profile).values():  # the shared arrays, the splines' too, cannot be written through a copy
+        for array in [value] + [getattr(value, a, None) for a in ("c", "x")]:
+            if isinstance(array, np.ndarray):
+                array.setflags(write=False)
     return profile
 
 
-def _copy_of_built(name: str, step: float) -> Profile:
+def _copy_of_built(name: str, step) -> Profile:
+    try:
+        step = float(step)
+    except (TypeError, ValueError):
+        raise ValueError(f"step: expected a point spacing > 0 m, got {step!r}") from None
     if not (np.isfinite(step) and step > 0):
         raise ValueError(f"step: expected a point spacing > 0 m, got {step!r}")
     return copy.copy(_built(name, step))

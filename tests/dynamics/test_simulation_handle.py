@@ -9,6 +9,7 @@ of that stretch, and the chunks' deposits add up to the long run's deposit.
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,6 +18,8 @@ from railwear.dynamics import simulate
 from railwear.dynamics.simulate import Simulation
 
 from .conftest import make_model
+
+REPO = Path(__file__).resolve().parents[2]
 
 SERIES = ("lateral_shift", "yaw", "roll", "vertical", "spin", "towing_power", "dissipated_power")
 PATCH = ("normal_force", "creep_force_x", "creep_force_y", "penetration")
@@ -112,7 +115,8 @@ def test_reduced_chunks_equal_one_long_run():
     for k, c in enumerate(chunks):
         rows = slice(k * n, k * n + c.t.size)
         np.testing.assert_allclose(c.t, long.t[rows], rtol=0, atol=1e-12)
-        for name in ("lateral_shift", "yaw", "roll", "vertical", "spin", "dissipated_power") + PATCH[:3]:
+        for name in ("lateral_shift", "yaw", "roll", "vertical", "spin", "dissipated_power", "distance_x",
+                     "track_lateral") + PATCH[:3]:
             ref = getattr(long, name)[rows]
             assert np.max(np.abs(getattr(c, name) - ref)) <= 1e-10 * np.max(np.abs(ref)), name
     total = sum(c.line_energy for c in chunks)
@@ -127,6 +131,44 @@ def test_reduced_handle_refuses_a_chunk_past_its_horizon():
         run.advance(0.01)
         with pytest.raises(ValueError, match="horizon"):
             run.advance(0.05)
+
+
+@pytest.mark.parametrize("kind", ["elastic", "reduced"])
+def test_a_failed_chunk_is_not_continued(kind):
+    """The built system holds a failed chunk's state: a further advance is refused, not run from it (found
+    by the session's review: the reduced handle ran the next chunk and then raised the old failure)."""
+    from railwear.dynamics import SimulationError
+
+    m = _model() if kind == "elastic" else _reduced(_model())
+    with Simulation(m, 0.1) as run:
+        run.advance(0.01)
+        sd = run.system.mbs.systemData
+        q = np.array(sd.GetODE2Coordinates())
+        q[:] = np.nan
+        sd.SetODE2Coordinates(q)  # what a chunk that went non-finite leaves behind
+        with pytest.raises(SimulationError):
+            run.advance(0.01)
+        with pytest.raises(ValueError, match="cannot be continued"):
+            run.advance(0.01)
+
+
+def test_a_chunk_that_left_the_table_is_not_continued():
+    """A chunk that stopped with status "left_table_range" ends outside the reduced model's range: the next
+    advance is refused (a rebuild from that state refused it too)."""
+    with Simulation(_reduced(_model()), 0.5, time_step=0.03) as run:  # far beyond the step rule: unstable
+        first = run.advance(0.4)
+        assert first.status == "left_table_range"
+        with pytest.raises(ValueError, match="left_table_range"):
+            run.advance(0.01)
+
+
+def test_a_reduced_vehicle_is_refused_when_the_handle_is_built():
+    import railwear
+
+    car = railwear.load_model(REPO / "models" / "manchester_r1200.toml")
+    car = dataclasses.replace(car, simulation=dataclasses.replace(car.simulation, wheelset_model="reduced"))
+    with pytest.raises(ValueError, match="wheelset_model"):
+        Simulation(car, 0.1)
 
 
 def test_exudyn_hands_out_fresh_arrays_of_its_own():

@@ -132,18 +132,22 @@ def test_a_standard_profile_is_built_once_and_handed_out_as_its_own_object(make)
     of its own whose arrays equal a fresh construction's bit for bit and cannot be written."""
     import railwear.profiles.standard as std
 
+    hits = std._built.cache_info().hits
     a, b = make(), make()
     assert a is not b
+    assert std._built.cache_info().hits >= hits + 1  # the second call did not build
+    assert a._points is b._points and a._sy is b._sy  # built once, shared
     a.name = "renamed"
     assert b.name != "renamed" and make().name != "renamed"
     fresh = std._built.__wrapped__(b.name, 1e-4 if make is not s1002 else std.S1002_ARC_STEP)
     np.testing.assert_array_equal(a.points, fresh.points)
     np.testing.assert_array_equal(a.s_nodes, fresh.s_nodes)
     np.testing.assert_array_equal(a.curvature_at(a.s_nodes), fresh.curvature_at(fresh.s_nodes))
-    with pytest.raises(ValueError, match="read-only"):
-        a._points[0, 0] = 1.0
+    for array in (a._points, a._s, a._sy.c, a._sz.x):
+        with pytest.raises(ValueError, match="read-only"):
+            array.flat[0] = 1.0
     coarse = make(step=2e-4)
     assert len(coarse) < len(a)  # another step is another profile
-    for bad in (0.0, -1e-4, float("nan")):
+    for bad in (0.0, -1e-4, float("nan"), "x", None):
         with pytest.raises(ValueError, match="step"):
             make(step=bad)
