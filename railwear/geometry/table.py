@@ -446,6 +446,11 @@ def contact_table(wheelset: WheelsetGeometry, track: Track, y=None, yaw: float |
 
 
 _FORK_JOB: dict = {}  # the parallel build's arguments, inherited by the forked workers (never pickled)
+# A process that has never run the search loads its compiled kernels from Numba's disk cache on the first call:
+# ≈ 0.6 CPU s, paid by every forked block of the first parallel table (docs/performance.md). The first parallel
+# build therefore runs WARM_ROWS rows here first (thrown away; the table is the same bit for bit).
+WARM_ROWS = 3
+_SEARCH_LOADED: list = []  # non-empty once this process has run the search
 
 
 def _table_block(block: np.ndarray) -> ContactTable:
@@ -474,6 +479,9 @@ def contact_table_parallel(wheelset: WheelsetGeometry, track: Track, y=None, *, 
               or "fork" not in mp.get_all_start_methods() or mp.current_process().daemon)
     if serial:
         return contact_table(wheelset, track, grid, **options)
+    if not _SEARCH_LOADED:  # the blocks' processes inherit the search kernels loaded here, instead of each
+        contact_table(wheelset, track, grid[:WARM_ROWS], **options)  # loading them from the disk cache
+        _SEARCH_LOADED.append(True)
     _FORK_JOB.update(wheelset=wheelset, track=track, options=options)
     try:
         with mp.get_context("fork").Pool(len(blocks)) as pool:
