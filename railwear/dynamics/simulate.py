@@ -427,8 +427,12 @@ class Simulation:
                              "new Simulation from a good state)")
         if self._rebuild is not None:
             model, options = self._rebuild
-            res = simulate(model, duration, state=self.state, solution_file=solution_file,
-                           solution_interval=solution_interval, energy_window=energy_window, **options)
+            try:
+                res = simulate(model, duration, state=self.state, solution_file=solution_file,
+                               solution_interval=solution_interval, energy_window=energy_window, **options)
+            except BaseException as exc:
+                self.stopped = f"failed ({type(exc).__name__}: {exc})"
+                raise
             if res.status != "ok":
                 self.stopped = f"ended with status {res.status!r} ({res.message})"
             self.state, self.elapsed = res.final_state, self.elapsed + float(res.duration)

@@ -238,49 +238,6 @@ def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, c
     return best, kept
 
 
-WARM_WIDTH_FACTOR = 0.5  # half-width of the warm guess: this many times the last two rows' roll change
-WARM_WIDTH_MIN = 1e-9  # [rad] its least half-width (rows of equal roll)
-
-
-@numba.njit(cache=True)
-def _warm_window(y, phi1, phi2, phi_max, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand, radius, levels, lg,
-                 need, upos):
-    """A window [a, b] that holds the roll of both wheels touching, guessed from the last two rows' roll
-    (phi1 + (phi1 - phi2) ± w, w = max(WARM_WIDTH_FACTOR |phi1 - phi2|, WARM_WIDTH_MIN)) and checked by the
-    bisection's own rule: h_left - h_right > 0 at a, <= 0 at b. h_left - h_right falls with the roll (the
-    premise of the plain bracket ±phi_max; checked bit for bit against the plain bisection on 57 geometries
-    and grids, tests/geometry/test_search_pruned.py), so every midpoint of the plain bisection below a would
-    be decided "lo" and every one above b "hi": contact_search decides those without evaluating them, and
-    the bisection takes the plain one's midpoints and decisions, and gives its bits.
-    Returns (ok, a, b, nl, nr): ok False = no window (start from ±phi_max); with ok the candidate sets cand[0],
-    cand[1] hold the nl, nr points that can hold the maxima within the window and twice its width around it."""
-    d = phi1 - phi2
-    guess = phi1 + d
-    w = max(WARM_WIDTH_FACTOR * abs(d), WARM_WIDTH_MIN)
-    a = guess - w
-    b = guess + w
-    m = wy.shape[1]
-    if not (-phi_max < a and b < phi_max):
-        return False, a, b, m, m
-    for i in range(m):
-        cand[0, i] = i
-        cand[1, i] = i
-    reach = 2.0 * (b - a)  # later evaluations lie in [a, b] (the last within the tolerance of it)
-    hl, nl = candidate_height(y, a, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
-                              cand[0], m, radius[0], levels[0], lg, reach, need, upos)
-    hr, nr = candidate_height(y, a, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
-                              cand[1], m, radius[1], levels[1], lg, reach, need, upos)
-    if not hl - hr > 0.0:
-        return False, a, b, m, m
-    hl, nl = candidate_height(y, b, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
-                              cand[0], nl, radius[0], levels[0], lg, reach, need, upos)
-    hr, nr = candidate_height(y, b, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
-                              cand[1], nr, radius[1], levels[1], lg, reach, need, upos)
-    if hl - hr > 0.0:
-        return False, a, b, m, m
-    return True, a, b, nl, nr
-
-
 @numba.njit(cache=True)
 def contact_search(y_grid, roll_mode, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr,
                    prominence, max_gap, min_sep, out_rigid, out_index, out_frac, out_gap, work,
@@ -313,46 +270,24 @@ def contact_search(y_grid, roll_mode, pivot, phi_max, phi_tol, sigma, b0, r_nom,
         y = y_grid[k]
         phi = 0.0
         if roll_mode == 0:
-            m = wy.shape[1]
-            warm = False
-            a = -INF
-            b = INF
-            if prune and k >= 2:
-                # a checked window from the last two rows' roll (_warm_window; docs/profiles_and_geometry.md,
-                # "Rigid contact search"): the plain bisection's midpoints outside it are decided unevaluated
-                warm, a, b, nl, nr = _warm_window(y, out_rigid[k - 1, 0], out_rigid[k - 2, 0], phi_max, sigma, b0,
-                                                  r_nom, wy, wz, u0, du, zr, dzr, pivot, cand, radius, levels, lg,
-                                                  need, upos)
             lo = -phi_max
             hi = phi_max
-            if not warm:
-                a = -INF
-                b = INF
-                hl, _ = side_height(y, lo, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
-                                    pivot)
-                hr, _ = side_height(y, lo, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
-                                    pivot)
-                flo = hl - hr
-                hl, _ = side_height(y, hi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
-                                    pivot)
-                hr, _ = side_height(y, hi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
-                                    pivot)
-                fhi = hl - hr
-                if not (flo >= 0.0 and fhi <= 0.0):
-                    return 1 + k
-                nl = m
-                nr = m
-                for i in range(m):
-                    cand[0, i] = i
-                    cand[1, i] = i
+            hl, _ = side_height(y, lo, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot)
+            hr, _ = side_height(y, lo, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot)
+            flo = hl - hr
+            hl, _ = side_height(y, hi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot)
+            hr, _ = side_height(y, hi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot)
+            fhi = hl - hr
+            if not (flo >= 0.0 and fhi <= 0.0):
+                return 1 + k
+            m = wy.shape[1]
+            nl = m
+            nr = m
+            for i in range(m):
+                cand[0, i] = i
+                cand[1, i] = i
             while hi - lo > phi_tol:
                 mid = 0.5 * (lo + hi)
-                if mid < a:  # below the checked window: the plain bisection finds h_left - h_right > 0 here
-                    lo = mid
-                    continue
-                if mid > b:  # above it: <= 0
-                    hi = mid
-                    continue
                 reach = 0.5 * (hi - lo)  # every later midpoint lies within half the bracket of this one
                 if not prune:
                     reach = INF  # keeps every point

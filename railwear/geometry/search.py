@@ -123,21 +123,6 @@ def kernel_inputs(wheelset: WheelsetGeometry, track: Track, wheel_step: float, r
     return wy, wz, ws, zr, dzr, u0, du
 
 
-def pruning_scratch(wy, wz, zr, dzr, du, b0, r_nom, pivot):
-    """The pruned roll bisection's inputs (_search_kernels.candidate_height): each wheel point's distance
-    from the roll centre [m] (2, m), the range-maximum tables of the rail cells' slope bounds and their
-    floor(log2) table, and the scratch arrays cand, need, upos."""
-    nu = zr.shape[1]
-    radius = np.hypot(b0[:, None] + wy, pivot - (r_nom[:, None] + wz))
-    n_cells = nu - 1
-    levels = np.empty((2, int(np.floor(np.log2(n_cells))) + 1, n_cells))
-    lg = np.empty(nu, dtype=np.int64)
-    for k in (0, 1):
-        _k.cell_slope_bounds(zr[k], dzr[k], du[k], levels[k, 0])
-        _k.build_range_max(levels[k], lg)
-    return radius, levels, lg, np.empty(wy.shape, dtype=np.int64), np.empty(wy.shape[1]), np.empty(wy.shape[1])
-
-
 def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle", *,
            wheel_step: float = WHEEL_SAMPLE_STEP, rail_step: float = RAIL_TABLE_STEP, yaw: float = 0.0,
            prune: bool = True) -> RawContacts:
@@ -149,10 +134,8 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
     (:func:`silhouette`; exact for a rail constant along the track), the wheel-sample index still naming
     the profile point (so ``wheel_s`` is the wheel-profile arc length of the contact).
     ``prune`` = False evaluates every wheel point at every step of the roll bisection (the plain method, the
-    reference of the default, which drops the points that cannot touch within the remaining bracket and,
-    from the third shift on, decides the midpoints outside a checked window guessed from the two shifts before it
-    (the warm window): the same result bit for bit; tests/geometry/test_search_pruned.py,
-    benchmarks/bench_geometry.py).
+    reference of the default, which drops the points that cannot touch within the remaining bracket: the
+    same result bit for bit, 2-3x faster; tests/geometry/test_search_pruned.py, benchmarks/bench_geometry.py).
     """
     if roll_mode not in ROLL_MODES:
         raise ValueError(f"roll_mode: expected one of {tuple(ROLL_MODES)}, got {roll_mode!r}")
@@ -174,7 +157,18 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
     work = np.empty(wy.shape[1])
     min_sep = int(np.ceil(SECOND_MIN_SEP / wheel_step))
     pivot = float(np.mean(r_nom)) if roll_mode == "rail" else 0.0
-    radius, levels, lg, cand, need, upos = pruning_scratch(wy, wz, zr, dzr, du, b0, r_nom, pivot)
+    # scratch of the pruned roll bisection (_search_kernels.candidate_height): each wheel point's distance from
+    # the roll centre and range maxima of the rail cells' slope bounds
+    radius = np.hypot(b0[:, None] + wy, pivot - (r_nom[:, None] + wz))
+    n_cells = nu - 1
+    levels = np.empty((2, int(np.floor(np.log2(n_cells))) + 1, n_cells))
+    lg = np.empty(nu, dtype=np.int64)
+    for k in (0, 1):
+        _k.cell_slope_bounds(zr[k], dzr[k], du[k], levels[k, 0])
+        _k.build_range_max(levels[k], lg)
+    cand = np.empty(wy.shape, dtype=np.int64)
+    need = np.empty(wy.shape[1])
+    upos = np.empty(wy.shape[1])
     status = _k.contact_search(y, ROLL_MODES[roll_mode], pivot, PHI_MAX, PHI_TOL, sigma, b0, r_nom, wy, wz, u0,
                                du, zr, dzr, SECOND_PROMINENCE, SECOND_MAX_GAP, min_sep, out_rigid, out_index,
                                out_frac, out_gap, work, radius, levels, lg, cand, need, upos, bool(prune))

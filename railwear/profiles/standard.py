@@ -11,6 +11,7 @@ Sources
 from __future__ import annotations
 
 import copy
+import numbers
 from functools import lru_cache
 
 import numpy as np
@@ -176,10 +177,9 @@ def _built(name: str, step: float) -> Profile:
 
 
 def _copy_of_built(name: str, step) -> Profile:
-    try:
-        step = float(step)
-    except (TypeError, ValueError):
-        raise ValueError(f"step: expected a point spacing > 0 m, got {step!r}") from None
+    if isinstance(step, (bool, str, bytes)) or not isinstance(step, numbers.Real):
+        raise ValueError(f"step: expected a point spacing > 0 m, got {step!r}")
+    step = float(step)
     if not (np.isfinite(step) and step > 0):
         raise ValueError(f"step: expected a point spacing > 0 m, got {step!r}")
     return copy.copy(_built(name, step))

@@ -97,61 +97,35 @@ def test_the_kept_points_hold_the_maximum_within_the_reach():
     assert dropped > 0  # the test means something: points were dropped
 
 
-TABLE_GRID = np.linspace(-0.012, 0.012, 241)  # the model's default table grid (table_half_width_m, table_points)
-
-
-def _raw_equal(a, b) -> bool:
-    return (np.array_equal(a.roll, b.roll) and np.array_equal(a.height, b.height)
-            and np.array_equal(a.side_height, b.side_height) and np.array_equal(a.wheel_s, b.wheel_s, equal_nan=True)
-            and np.array_equal(a.gap_vertical, b.gap_vertical))
-
-
-@pytest.mark.parametrize("name", list(CASES))
-def test_the_warm_bracket_gives_the_plain_tables_bit_for_bit(name):
-    """On a table's grid the warm window (_search_kernels._warm_window) decides most midpoints of almost
-    every shift; the decisions, hence the table, must be those of the plain bisection (prune=False)."""
-    wheels, rails, inc, mode, yaw = CASES[name]
-    geo = WheelsetGeometry(wheel_left=wheels[0], wheel_right=wheels[1], r0=0.46, flange_back_distance=1.360,
-                           radius_right=0.46 * 0.995)  # unequal radii: an asymmetric roll curve
-    track = Track(rail_left=rails[0], rail_right=rails[1], gauge=1.435, inclination=inc)
-    assert _raw_equal(_s.search(geo, track, TABLE_GRID, mode, yaw=yaw),
-                      _s.search(geo, track, TABLE_GRID, mode, yaw=yaw, prune=False))
-
-
-def _warm_inputs():
-    geo = WheelsetGeometry(wheel_left=s1002(), wheel_right=s1002(), r0=0.46, flange_back_distance=1.360)
+@pytest.mark.xfail(strict=True, reason="known defect, not fixed (2026-12-18 review): where h_left - h_right has "
+                   "several roots in the roll bracket, the bisection returns the one its midpoints meet, not the "
+                   "lowest axle height of the rigid rest position")
+def test_the_rigid_search_takes_the_lowest_root_where_there_are_several():
+    """Large wheels in flange contact: for roll about the axle a point's need changes with the roll by about
+    r tan(delta) - (b0 + y_w), so on a 70 deg flank with r0 = 0.625 m h_left - h_right rises again and has
+    three roots in +-0.1 rad (found by the session's review at y = 5.9-6.0 mm, S1002/60E1 1:40). The rigid
+    rest position is the root of least axle height (gravity). An exact reference: every root of the plain
+    g(phi) on a fine scan, refined by the same bisection, and the least of their heights."""
+    geo = WheelsetGeometry(wheel_left=s1002(), wheel_right=s1002(), r0=0.625, flange_back_distance=1.360)
     track = Track(rail_left=rail_60e1(), rail_right=rail_60e1(), gauge=1.435, inclination=0.025)
     wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, _s.WHEEL_SAMPLE_STEP, _s.RAIL_TABLE_STEP, 0.0)
-    b0 = np.array([geo.b0, geo.b0])
-    r_nom = np.array([geo.radius(0), geo.radius(1)])
-    scratch = _s.pruning_scratch(wy, wz, zr, dzr, du, b0, r_nom, 0.0)
-    return geo, track, (np.array([1.0, -1.0]), b0, r_nom, wy, wz, u0, du, zr, dzr, 0.0), scratch
+    r = (geo.radius(0), geo.radius(1))
+    y = 0.0059
 
+    def heights(phi):
+        return [_k.side_height(y, phi, (1.0, -1.0)[k], geo.b0, r[k], wy[k], wz[k], u0[k], du[k], zr[k], dzr[k])[0]
+                for k in (0, 1)]
 
-def _warm(y, phi1, phi2, args, scratch):
-    radius, levels, lg, cand, need, upos = scratch
-    return _k._warm_window(y, phi1, phi2, _s.PHI_MAX, *args, cand, radius, levels, lg, need, upos)
-
-
-def test_the_warm_window_is_narrow_pruned_and_holds_the_plain_root():
-    geo, track, args, scratch = _warm_inputs()
-    m = args[3].shape[1]
-    for y in (-0.006, 0.0021, 0.0055, 0.0089):  # tread both ways, flange root, flank
-        ys = y + 1e-4 * np.arange(3)
-        roll = _s.search(geo, track, ys, prune=False).roll
-        ok, a, b, nl, nr = _warm(ys[2], roll[1], roll[0], args, scratch)
-        assert ok, y
-        assert a <= roll[2] <= b, (y, a, b, roll[2])
-        assert b - a <= 2.0 * _k.WARM_WIDTH_FACTOR * abs(roll[1] - roll[0]) + 2.0 * _k.WARM_WIDTH_MIN
-        assert max(nl, nr) < m / 4  # the candidates pruned for the whole window at once (the plain start: m)
-
-
-def test_a_wrong_guess_falls_back_to_the_plain_start():
-    """A guess whose bracket does not hold the root (a contact jump between two shifts, here the roll of
-    another shift) is refused, and the search starts from ±PHI_MAX: the row is the plain one."""
-    geo, track, args, scratch = _warm_inputs()
-    far = _s.search(geo, track, np.array([-0.009, -0.0089]), prune=False).roll
-    ok = _warm(0.009, far[1], far[0], args, scratch)[0]
-    assert not ok
-    ys = np.array([-0.009, -0.0089, 0.009])  # the third row's warm guess comes from the first two
-    assert _raw_equal(_s.search(geo, track, ys), _s.search(geo, track, ys, prune=False))
+    phis = np.linspace(-_s.PHI_MAX, _s.PHI_MAX, 4001)
+    g = np.array([np.subtract(*heights(p)) for p in phis])
+    roots = []
+    for k in np.flatnonzero((g[:-1] > 0.0) & (g[1:] <= 0.0)):
+        lo, hi = phis[k], phis[k + 1]
+        while hi - lo > _s.PHI_TOL:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if np.subtract(*heights(mid)) > 0.0 else (lo, mid)
+        roots.append(0.5 * (lo + hi))
+    assert len(roots) >= 2  # the case means something: several roots
+    lowest = min(roots, key=lambda p: max(heights(p)))
+    raw = _s.search(geo, track, np.array([y]))
+    assert raw.roll[0] == pytest.approx(lowest, abs=1e-9)

@@ -148,6 +148,6 @@ def test_a_standard_profile_is_built_once_and_handed_out_as_its_own_object(make)
             array.flat[0] = 1.0
     coarse = make(step=2e-4)
     assert len(coarse) < len(a)  # another step is another profile
-    for bad in (0.0, -1e-4, float("nan"), "x", None):
+    for bad in (0.0, -1e-4, float("nan"), "x", "1e-4", None, True):
         with pytest.raises(ValueError, match="step"):
             make(step=bad)
