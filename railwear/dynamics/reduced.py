@@ -26,7 +26,7 @@ from .inputs import (build_table, check_model, check_table, dual_lengths, profil
                      wear_law_params, wheel_rail_profiles)
 from .irregularity import sample_irregularity
 from .result import EnergyBalance, SimulationError, SimulationResult, fail_non_finite
-from .rk44 import rk44_settings, solve_rk44, step_counts
+from .rk44 import solve_recorded
 from .step_guard import StepRateModel, check_step_growth, guarded_message, step_rate_model
 from .stepsize import (DEFAULT_SAFETY, RK4_STABILITY_RADIUS, STEP_COUNT_SLACK, StepChoice, choose_time_step,
                        mode_rates)
@@ -474,11 +474,8 @@ def solve_reduced(system: ReducedSystem, duration: float, solution_file=None, so
     from pathlib import Path
 
     h = system.step.time_step
-    n_steps, every = step_counts(duration, h, system.output_interval)
-    rec = _Recorder(system, n_steps, every)
-    system.mbs.SetPreStepUserFunction(rec.prestep)
-    s = rk44_settings(n_steps, h, solution_file, solution_interval or system.output_interval)
-    ok = solve_rk44(system.mbs, s, lambda exc: _error(system, exc))
+    rec, ok, n_steps = solve_recorded(system, duration, lambda n, every: _Recorder(system, n, every),
+                                      lambda exc: _error(system, exc), solution_file, solution_interval)
     if system.failure:
         raise _error(system, None)
     status, message = "ok", (f"{n_steps} RK44 steps of {h:.4g} s ({system.step.limiting_mode} limited; reduced "

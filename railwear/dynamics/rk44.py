@@ -67,3 +67,17 @@ def step_counts(duration: float, time_step: float, output_interval: float) -> tu
     n_steps = max(1, int(math.ceil(duration / time_step - STEP_COUNT_SLACK)))
     every = max(1, int(round(output_interval / time_step)))
     return n_steps, every
+
+
+def solve_recorded(system, duration: float, recorder, failure: Callable[[Exception], Exception], solution_file,
+                   solution_interval):
+    """The run of a built system (the wheelset, the reduced wheelset, a vehicle): ``recorder(n_steps, every)``
+    (its class of rows) becomes Exudyn's pre-step function, then RK44 over ``duration`` [s] at the system's
+    pinned step (:func:`step_counts`, :func:`rk44_settings`, :func:`solve_rk44`). Returns (the recorder,
+    Exudyn's success flag, the number of steps)."""
+    h = system.step.time_step
+    n_steps, every = step_counts(duration, h, system.output_interval)
+    rec = recorder(n_steps, every)
+    system.mbs.SetPreStepUserFunction(rec.prestep)
+    s = rk44_settings(n_steps, h, solution_file, solution_interval or system.output_interval)
+    return rec, solve_rk44(system.mbs, s, failure), n_steps

@@ -12,7 +12,7 @@ from . import _kernels as K
 from .inputs import dual_lengths
 from .deposit_spec import ledger_flag
 from .result import EnergyBalance, SimulationError, SimulationResult, fail_non_finite
-from .rk44 import rk44_settings, solve_rk44, step_counts
+from .rk44 import solve_recorded
 from .step_guard import check_step_growth, guarded_message
 from .stepsize import STEP_COUNT_SLACK
 from railwear.geometry.yaw_table import widening_at
@@ -525,12 +525,8 @@ def _solve(system: WheelsetSystem, duration: float, solution_file, solution_inte
     """Run the built system with RK44 (see :func:`simulate`)."""
 
     h = system.step.time_step
-    n_steps, every = step_counts(duration, h, system.output_interval)
-    rec = _Recorder(system, n_steps, every)
-    system.mbs.SetPreStepUserFunction(rec.prestep)
-
-    s = rk44_settings(n_steps, h, solution_file, solution_interval or system.output_interval)
-    ok = solve_rk44(system.mbs, s, lambda exc: _failure(system, exc))
+    rec, ok, n_steps = solve_recorded(system, duration, lambda n, every: _Recorder(system, n, every),
+                                      lambda exc: _failure(system, exc), solution_file, solution_interval)
     if system.failure:
         raise _failure(system, None)
     rec.flush()  # the rows the pre-step function kept, before anything reads or adds a row

@@ -12,7 +12,7 @@ from railwear.dynamics import _kernels as K
 from railwear.dynamics import _vehicle_kernels as VK
 from railwear.dynamics.inputs import dual_lengths
 from railwear.dynamics.result import EnergyBalance, SimulationError
-from railwear.dynamics.rk44 import rk44_settings, solve_rk44, step_counts
+from railwear.dynamics.rk44 import solve_recorded
 from railwear.dynamics.step_guard import check_step_growth, guarded_message
 
 from .assembly import build_vehicle
@@ -183,11 +183,8 @@ def simulate_vehicle(model, duration: float, *, curve=None, load_case=None, stat
                            graphics=solution_file is not None, **build_options)
     try:
         h = system.step.time_step
-        n_steps, every = step_counts(duration, h, system.output_interval)
-        rec = _Recorder(system, n_steps, every)
-        system.mbs.SetPreStepUserFunction(rec.prestep)
-        s = rk44_settings(n_steps, h, solution_file, solution_interval or system.output_interval)
-        ok = solve_rk44(system.mbs, s, lambda exc: _failure(system, exc))
+        rec, ok, n_steps = solve_recorded(system, duration, lambda n, every: _Recorder(system, n, every),
+                                          lambda exc: _failure(system, exc), solution_file, solution_interval)
         if system.failure:
             raise _failure(system, None)
         status, message = "ok", f"{n_steps} RK44 steps of {h:.4g} s ({system.step.limiting_mode} limited)"
