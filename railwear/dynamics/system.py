@@ -531,7 +531,7 @@ def _make_force_function(system: WheelsetSystem):
     gen, patch, rec = b["gen"], b["patch"], b["rec"]
     extra = system.extra_force
     fail = system.failure
-    # the recorder's request for the record of this call (simulate.py, _Recorder): None, or the (rec, patch)
+    # the recorder's request for the record of this call (recorder.py, _Recorder): None, or the (rec, patch)
     # rows the next call, the first RK44 stage of an output step at (t_n, q_n), copies its outputs into
     tap = b.setdefault("tap", [None])
 

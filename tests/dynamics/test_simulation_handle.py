@@ -173,7 +173,7 @@ def test_a_reduced_vehicle_is_refused_when_the_handle_is_built():
 
 def test_exudyn_hands_out_fresh_arrays_of_its_own():
     """The pre-step stores each output row (and a failure's record) from views of
-    ``systemData.GetODE2Coordinates()`` and ``..._t()`` (railwear/dynamics/simulate.py, _Recorder.prestep):
+    ``systemData.GetODE2Coordinates()`` and ``..._t()`` (railwear/dynamics/recorder.py, _Recorder.prestep):
     that needs every call to return a new array that owns its memory and is not written by Exudyn after."""
     with Simulation(_model(), 0.01) as sim:
         sd = sim.system.mbs.systemData
