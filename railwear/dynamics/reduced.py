@@ -39,6 +39,9 @@ KEY = "[simulation].wheelset_model"
 # (residual spin work ~1e-5 of the towing energy on the nominal case; 2 passes: 1e-2)
 DEFAULT_SPIN_PASSES = 4
 WORK_SIZE_R = 32  # scratch floats of the reduced kernel (work[0:30]; work[24], work[28:30] persist: warm starts)
+# the kernel's state between calls in its argument tuple (buffers["args"], built in build_reduced): work (the
+# warm starts), patch states, patch work, active slots; kept across a run's final row (solve_reduced)
+WARM_ARGS = slice(9, 13)
 # amplitude of the gravitational-stiffness secant [m]: EN 15302's 3 mm reference amplitude (the tread; on
 # the flange the constraint is a wall the reduced model does not claim to resolve, docs/dynamics.md)
 GRAVITY_MODE_AMPLITUDE_M = 3.0e-3
@@ -488,7 +491,7 @@ def solve_reduced(system: ReducedSystem, duration: float, solution_file=None, so
     system.buffers["ledger"][K.L_ACTIVE] = 0.0
     # the final row's evaluation must not move the kernel's warm starts (spin correction, load transfer):
     # a continued chunk (restart_reduced) then starts from those of the last stage, as one long run would
-    scratch = system.buffers["args"][9:13]  # work (warm starts), patch states, patch work, active slots
+    scratch = system.buffers["args"][WARM_ARGS]
     warm = [a.copy() for a in scratch]
     try:
         rec.sample(t_end, *rec.state())
