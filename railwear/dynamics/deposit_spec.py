@@ -93,6 +93,20 @@ def ledger_flag(mode: str) -> float:
     return 1.0 if mode == "step" else 0.0
 
 
+def activate_ledger(ledger, time_step: float, mode: str):
+    """Start a run's stage ledger (railwear.dynamics._kernels L_*): every entry zeroed, the stage booking on,
+    the RK44 step ``time_step`` [s] and the deposit quadrature ``mode`` set. Returns ``ledger`` (written in
+    place; the recorders of the wheelset, the reduced wheelset and the vehicle call it per run)."""
+    from . import _kernels as K
+
+    flag = ledger_flag(mode)  # [simulation].deposit_quadrature; ValueError before the ledger is touched
+    ledger[:] = 0.0
+    ledger[K.L_ACTIVE] = 1.0
+    ledger[K.L_H] = time_step
+    ledger[K.L_DEPOSIT_STEP] = flag
+    return ledger
+
+
 def refuse_step(mode: str, what: str) -> None:
     """ValueError naming the key when ``mode`` is "step" for a path that keeps the stage weights (``what``)."""
     if mode == "step":

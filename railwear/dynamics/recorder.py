@@ -13,7 +13,7 @@ import numpy as np
 from railwear.geometry.yaw_table import widening_at
 
 from . import _kernels as K
-from .deposit_spec import ledger_flag
+from .deposit_spec import activate_ledger
 from .result import fail_non_finite
 from .system import WheelsetSystem
 
@@ -69,11 +69,7 @@ class _Recorder:
         self.tap = system.buffers.get("tap")  # None: the force function cannot hand its record over
         if self.tap is not None:
             self.tap[0] = None
-        led = system.buffers["ledger"]
-        led[:] = 0.0
-        led[K.L_ACTIVE] = 1.0
-        led[K.L_H] = self.h
-        led[K.L_DEPOSIT_STEP] = ledger_flag(system.deposit_quadrature)  # [simulation].deposit_quadrature
+        led = activate_ledger(system.buffers["ledger"], self.h, system.deposit_quadrature)
         self.ledger = led
         system.external_energy = 0.0
         mbs = system.mbs

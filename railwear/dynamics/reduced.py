@@ -21,7 +21,7 @@ from railwear.geometry._layout import NFIELD
 
 from . import _kernels as K
 from . import _reduced_kernels as R
-from .deposit_spec import deposit_quadrature, ledger_flag
+from .deposit_spec import activate_ledger, deposit_quadrature
 from .inputs import (build_table, check_model, check_table, dual_lengths, profile_nodes, static_state,
                      wear_law_params, wheel_rail_profiles)
 from .irregularity import sample_irregularity
@@ -388,11 +388,7 @@ class _Recorder:
         self.rows = np.zeros((self.nt, _NC))
         self.patch = np.zeros((self.nt, 2, 2, K.NPOUT))
         self.stop_reason = ""
-        led = system.buffers["ledger"]
-        led[:] = 0.0
-        led[K.L_ACTIVE] = 1.0
-        led[K.L_H] = self.h
-        led[K.L_DEPOSIT_STEP] = ledger_flag(system.deposit_quadrature)  # [simulation].deposit_quadrature
+        led = activate_ledger(system.buffers["ledger"], self.h, system.deposit_quadrature)
         self.ledger = led
         self.i0 = system.mbs.GetNodeODE2Index(system.node)
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from railwear.dynamics import _kernels as K
 from railwear.dynamics import _vehicle_kernels as VK
-from railwear.dynamics.deposit_spec import ledger_flag
+from railwear.dynamics.deposit_spec import activate_ledger
 from railwear.dynamics.result import fail_non_finite
 
 from ._line_kernels import offset_update
@@ -71,11 +71,7 @@ class _Recorder:
         self.out_rows = np.zeros((nt, self.record_slice.stop - self.record_slice.start))
         self.aux = np.zeros((nt, 5))
         self.load_rows = np.zeros((nt, nb, 3))
-        led = system.ledger
-        led[:] = 0.0
-        led[K.L_ACTIVE] = 1.0
-        led[K.L_H] = self.h
-        led[K.L_DEPOSIT_STEP] = ledger_flag(system.deposit_quadrature)  # [simulation].deposit_quadrature
+        led = activate_ledger(system.ledger, self.h, system.deposit_quadrature)
         idx = np.concatenate([np.arange(i, i + 6) for i in system.ode2_index]
                               + [np.arange(i, i + 3) for i in system.track_index])
         self.idx = idx

@@ -193,3 +193,23 @@ def test_reduced_model_books_step_too():
     err = abs(_energy(r) - r.dissipated_energy_total) / r.dissipated_energy_total
     assert 0.0 < err < 3e-2
     assert abs(_energy(s) - s.dissipated_energy_total) / s.dissipated_energy_total < 1e-12
+
+
+def test_activate_ledger_starts_every_run_from_a_clean_ledger():
+    """railwear/dynamics/deposit_spec.activate_ledger, shared by the three recorders: whatever a run left in
+    the ledger (energies, call count, an out-of-table flag) is gone; booking on, the step and the quadrature
+    set; an unknown quadrature refused before the ledger is touched."""
+    from railwear.dynamics import _kernels as K
+    from railwear.dynamics.deposit_spec import activate_ledger
+
+    led = np.full(K.NLEDGER, 7.0)
+    assert activate_ledger(led, 1e-3, "step") is led
+    expected = np.zeros(K.NLEDGER)
+    expected[K.L_ACTIVE], expected[K.L_H], expected[K.L_DEPOSIT_STEP] = 1.0, 1e-3, 1.0
+    np.testing.assert_array_equal(led, expected)
+    activate_ledger(led, 4e-3, "stages")
+    assert led[K.L_DEPOSIT_STEP] == 0.0 and led[K.L_H] == 4e-3
+    before = led.copy()
+    with pytest.raises(ValueError, match="deposit_quadrature"):
+        activate_ledger(led, 1e-3, "midpoint")
+    np.testing.assert_array_equal(led, before)
