@@ -181,7 +181,7 @@ def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, c
                      reach, need, upos):
     """side_height over the kept points cand[:ncand] (index order, the same arithmetic), then the points
     that cannot hold the maximum anywhere within ``reach`` [rad] of phi are dropped from cand.
-    Returns (h, new ncand)."""
+    Returns (h, new ncand, the index of the wheel point holding the maximum or -1)."""
     c = np.cos(phi)
     s = np.sin(phi)
     best = -INF
@@ -204,8 +204,9 @@ def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, c
         if nd > best:
             best = nd
             istar = j
+    ipoint = cand[istar] if istar >= 0 else -1  # the maximiser's point index (before the list is compacted)
     if istar < 0 or reach >= INF:  # nothing on the table yet, or the plain bisection: keep every point
-        return best, ncand
+        return best, ncand, ipoint
     u_end = u0 + (n - 1) * du
     # the bound of the maximum from below: best(phi') >= need_star(phi') >= best - L_star |phi' - phi|
     w = radius[cand[istar]] * reach
@@ -235,13 +236,202 @@ def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, c
         if need[j] + (_range_max(levels, lg, ka, kb) + 1.0) * w + NEED_MARGIN >= floor_best:
             cand[kept] = i
             kept += 1
-    return best, kept
+    return best, kept, ipoint
+
+
+# --- the rest roll: the root of least height (the defect found 2026-12-18, mended) -------------------------
+# h_left - h_right need not fall monotonically with the roll. For roll about the axle a point's need changes with
+# phi by sigma (Z'(u) a - q), a = -(z + pivot) > 0 its depth below the roll centre and q its outward lever arm,
+# so a point on a steep flank of a large wheel (Z' a > q) rises with the roll of its own side, and the bisection
+# may meet one root of several (three in +-0.1 rad for S1002 at r0 = 0.625 m on 60E1 1:40, y = 5.9-6.0 mm; it
+# met the highest). The rigid rest position is the root of least axle height (gravity; Iwnicki (ed.), Handbook
+# of Railway Vehicle Dynamics, 2006, ch. 4: the wheelset's constraint at each shift). So:
+# 1. The local test: where the height max(h_left, h_right) rises on both sides of the bisection's root (by
+#    LOCAL_STEP), the root is a stable rest position (a V of the two sides' heights) and is kept, bit for bit.
+# 2. Otherwise the roll is marched from that root towards both ends of +-PHI_REST in steps growing by MARCH_RATIO
+#    from LOCAL_STEP; every sign change between two marched rolls is bisected, and the root of least height is
+#    the result. On S1002/60E1 with r0 = 0.46 m the march runs only in the flange-flank rows (|y| ~ 6.4-7.7 mm:
+#    the flank's need rises with the roll, so the height falls to one side of the only root) and changes nothing.
+# Limits (docs/profiles_and_geometry.md): a root that passes the local test is kept even if a lower one exists
+# elsewhere (two stable rest positions: none seen), and the march passes over a pair of roots closer together
+# than its step at their distance from the bisection's root (a third of that distance): it is a search, not a
+# proof. A proof (interval bounds of both heights over cells of roll) was built and measured first: 5-7x the
+# search's time on the bundled geometry, because the flank's contact lies within a millimetre of the rail
+# table's near-vertical gauge face, so every slope bound over a cell is loose (session note 2026-12-18).
+HEIGHT_GAIN = 1e-9  # [m] another root replaces the bisection's only when it is lower by more than this
+LOCAL_STEP = 1e-7  # [rad] the local test's step either side of the bisection's root, and the march's first step
+MARCH_RATIO = 1.5  # growth of the march's step (2 passes over the pair of roots of the r0 = 0.625 m case)
+PHI_REST = 0.05  # [rad] the march ends here: no rigid rest position rolls further (the contacts' heights would
+#                  differ by 0.05 x 1.5 m = 75 mm, more than a flange's height and the rail head's gauge drop)
+LOCAL_RISE = 1e-13  # [m] the rise of the height the local test asks for (a V rises ~0.7 m/rad x 1e-7 rad)
+
+
+@numba.njit(cache=True)
+def _copy_slot(slots, counts, d, src):
+    """The candidate lists of depth src (both sides) copied to depth d."""
+    for side in range(2):
+        n = counts[src, side]
+        for j in range(n):
+            slots[d, side, j] = slots[src, side, j]
+        counts[d, side] = n
+
+
+@numba.njit(cache=True)
+def _containing(path, d, p, q):
+    """The deepest of the bisection's cells 0 .. d - 1 that holds [p, q] (cell 0 is the whole bracket)."""
+    k = d - 1
+    while k > 0 and not (path[k, 0] <= p and q <= path[k, 1]):
+        k -= 1
+    return max(k, 0)
+
+
+@numba.njit(cache=True)
+def _heights(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d, radius, levels, lg, need,
+             upos):
+    """Both side heights at phi over the candidate lists of depth d (kept whole: valid within that cell)."""
+    hl, _, _ = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
+                                slots[d, 0], counts[d, 0], radius[0], levels[0], lg, INF, need, upos)
+    hr, _, _ = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
+                                slots[d, 1], counts[d, 1], radius[1], levels[1], lg, INF, need, upos)
+    return hl, hr
+
+
+@numba.njit(cache=True)
+def _bisect(y, lo, hi, falling, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d,
+            radius, levels, lg, need, upos, prune):
+    """The pruned bisection of h_left - h_right on [lo, hi] on the candidate lists of depth d (shrunk in place):
+    ``falling`` True when the sign goes from > 0 at lo to <= 0 at hi. Returns (phi, h_left, h_right)."""
+    nl = counts[d, 0]
+    nr = counts[d, 1]
+    while hi - lo > phi_tol:
+        mid = 0.5 * (lo + hi)
+        reach = 0.5 * (hi - lo) if prune else INF
+        hl, nl, _ = candidate_height(y, mid, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
+                                     pivot, slots[d, 0], nl, radius[0], levels[0], lg, reach, need, upos)
+        hr, nr, _ = candidate_height(y, mid, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
+                                     pivot, slots[d, 1], nr, radius[1], levels[1], lg, reach, need, upos)
+        if (hl - hr > 0.0) == falling:
+            lo = mid
+        else:
+            hi = mid
+    phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
+    reach = 0.5 * (hi - lo) if prune else INF
+    hl, nl, _ = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
+                                 slots[d, 0], nl, radius[0], levels[0], lg, reach, need, upos)
+    hr, nr, _ = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
+                                 slots[d, 1], nr, radius[1], levels[1], lg, reach, need, upos)
+    return phi, hl, hr
+
+
+@numba.njit(cache=True)
+def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, radius, levels, lg, slots,
+              counts, path, need, upos, prune):
+    """Roll [rad] of the rigid rest position at shift y [m] and both side heights [m] there.
+
+    The pruned (prune False: plain) bisection of h_left - h_right on [-phi_max, phi_max]; where its root fails the
+    local test, the march for the root of least height (see the comment above). slots (D, 2, m) int64 and
+    counts (D, 2) int64 hold the candidate lists of each bisection depth (the last depth is the march's
+    scratch), path (D, 2) the bisection's cells.
+    Returns (status, phi, h_left, h_right, marched): status 0, 1 = the bracket holds no sign change, 2 = the
+    candidate storage is too shallow for phi_tol; marched True where the local test failed.
+    """
+    m = wy.shape[1]
+    scratch = slots.shape[0] - 1
+    lo = -phi_max
+    hi = phi_max
+    hl, _ = side_height(y, lo, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot)
+    hr, _ = side_height(y, lo, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot)
+    flo = hl - hr
+    hl, _ = side_height(y, hi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot)
+    hr, _ = side_height(y, hi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot)
+    fhi = hl - hr
+    if not (flo >= 0.0 and fhi <= 0.0):
+        return 1, 0.0, 0.0, 0.0, False
+    for i in range(m):
+        slots[0, 0, i] = i
+        slots[0, 1, i] = i
+    counts[0, 0] = m
+    counts[0, 1] = m
+    d = 0
+    while hi - lo > phi_tol:  # the bisection, keeping each depth's candidate lists for the march
+        if d + 1 >= scratch:
+            return 2, 0.0, 0.0, 0.0, False
+        if d > 0:
+            _copy_slot(slots, counts, d, d - 1)
+        path[d, 0] = lo
+        path[d, 1] = hi
+        mid = 0.5 * (lo + hi)
+        reach = 0.5 * (hi - lo)  # every later midpoint lies within half the bracket of this one
+        if not prune:
+            reach = INF  # keeps every point
+        hl, nl, _ = candidate_height(y, mid, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
+                                     pivot, slots[d, 0], counts[d, 0], radius[0], levels[0], lg, reach, need, upos)
+        hr, nr, _ = candidate_height(y, mid, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
+                                     pivot, slots[d, 1], counts[d, 1], radius[1], levels[1], lg, reach, need, upos)
+        counts[d, 0] = nl
+        counts[d, 1] = nr
+        if hl - hr > 0.0:
+            lo = mid
+        else:
+            hi = mid
+        d += 1
+    if d > 0:
+        _copy_slot(slots, counts, d, d - 1)
+    phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
+    reach = 0.5 * (hi - lo) if prune else INF
+    hl, _, _ = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
+                                slots[d, 0], counts[d, 0], radius[0], levels[0], lg, reach, need, upos)
+    hr, _, _ = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
+                                slots[d, 1], counts[d, 1], radius[1], levels[1], lg, reach, need, upos)
+    if d == 0:
+        return 0, phi, hl, hr, False
+    best = max(hl, hr)
+    phi1 = phi
+    # 1. the local test
+    k = _containing(path, d, phi1 - LOCAL_STEP, phi1 + LOCAL_STEP)
+    h0, h1 = _heights(y, phi1 - LOCAL_STEP, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k,
+                      radius, levels, lg, need, upos)
+    h2, h3 = _heights(y, phi1 + LOCAL_STEP, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k,
+                      radius, levels, lg, need, upos)
+    if max(h0, h1) > best + LOCAL_RISE and max(h2, h3) > best + LOCAL_RISE:
+        return 0, phi, hl, hr, False
+    # 2. the march to both ends of the bracket
+    for direction in (-1.0, 1.0):
+        x_prev = phi1 + direction * LOCAL_STEP
+        g_prev = (h0 - h1) if direction < 0.0 else (h2 - h3)
+        step = LOCAL_STEP
+        last = False
+        while not last:
+            step *= MARCH_RATIO
+            x = phi1 + direction * step
+            if x <= -PHI_REST or x >= PHI_REST:
+                x = direction * PHI_REST
+                last = True
+            p = min(x, x_prev)
+            q = max(x, x_prev)
+            k = _containing(path, d, p, q)
+            hx0, hx1 = _heights(y, x, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k, radius,
+                                levels, lg, need, upos)
+            gx = hx0 - hx1
+            if (gx > 0.0) != (g_prev > 0.0):  # a sign change between the two: its root
+                _copy_slot(slots, counts, scratch, k)
+                g_lo = g_prev if x_prev < x else gx
+                r, hr0, hr1 = _bisect(y, p, q, g_lo > 0.0, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot,
+                                      slots, counts, scratch, radius, levels, lg, need, upos, prune)
+                if max(hr0, hr1) < best - HEIGHT_GAIN:
+                    best = max(hr0, hr1)
+                    phi = r
+                    hl = hr0
+                    hr = hr1
+            x_prev = x
+            g_prev = gx
+    return 0, phi, hl, hr, True
 
 
 @numba.njit(cache=True)
 def contact_search(y_grid, roll_mode, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr,
                    prominence, max_gap, min_sep, out_rigid, out_index, out_frac, out_gap, work,
-                   radius, levels, lg, cand, need, upos, prune=True):
+                   radius, levels, lg, slots, counts, path, need, upos, out_status, out_marched, prune=True):
     """Rigid contact search on a grid of lateral shifts.
 
     Parameters (per side arrays have a leading side axis of length 2: 0 left, 1 right)
@@ -261,50 +451,28 @@ def contact_search(y_grid, roll_mode, pivot, phi_max, phi_tol, sigma, b0, r_nom,
     work : (m,) scratch
     radius : (2, m) distance of every wheel point from the roll centre [m] (fixed wheel frame)
     levels : (2, L, nu - 1) range-maximum tables of the rail cells' slope bounds (cell_slope_bounds,
-        build_range_max), lg : (nu,) int64 floor(log2) table; cand : (2, m) int64, need, upos : (m,) scratch
-    prune : False = every point at every midpoint (the plain bisection: the same result, slower)
-    Returns 0 on success, or 1 + k if the roll bracket did not contain a root at y_grid[k].
+        build_range_max), lg : (nu,) int64 floor(log2) table
+    slots, counts, path, need, upos : scratch of rest_roll
+    out_status : (2,) int64, on failure the status and the index k of the shift
+    out_marched : (ny,) bool, True where the bisection's root failed rest_roll's local test and the roll was
+        marched for the root of least height
+    prune : False = every point at every midpoint of the bisection (the plain method: the same result, slower)
+    Returns 0 on success; 1 if the roll bracket did not contain a sign change, 2 if the candidate storage was
+    too shallow for phi_tol (rest_roll), at y_grid[out_status[1]].
     """
     ny = y_grid.shape[0]
     for k in range(ny):
         y = y_grid[k]
         phi = 0.0
         if roll_mode == 0:
-            lo = -phi_max
-            hi = phi_max
-            hl, _ = side_height(y, lo, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot)
-            hr, _ = side_height(y, lo, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot)
-            flo = hl - hr
-            hl, _ = side_height(y, hi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot)
-            hr, _ = side_height(y, hi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot)
-            fhi = hl - hr
-            if not (flo >= 0.0 and fhi <= 0.0):
-                return 1 + k
-            m = wy.shape[1]
-            nl = m
-            nr = m
-            for i in range(m):
-                cand[0, i] = i
-                cand[1, i] = i
-            while hi - lo > phi_tol:
-                mid = 0.5 * (lo + hi)
-                reach = 0.5 * (hi - lo)  # every later midpoint lies within half the bracket of this one
-                if not prune:
-                    reach = INF  # keeps every point
-                hl, nl = candidate_height(y, mid, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0],
-                                          dzr[0], pivot, cand[0], nl, radius[0], levels[0], lg, reach, need, upos)
-                hr, nr = candidate_height(y, mid, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1],
-                                          dzr[1], pivot, cand[1], nr, radius[1], levels[1], lg, reach, need, upos)
-                if hl - hr > 0.0:
-                    lo = mid
-                else:
-                    hi = mid
-            phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
-            reach = 0.5 * (hi - lo) if prune else INF
-            hl, nl = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0],
-                                      dzr[0], pivot, cand[0], nl, radius[0], levels[0], lg, reach, need, upos)
-            hr, nr = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1],
-                                      dzr[1], pivot, cand[1], nr, radius[1], levels[1], lg, reach, need, upos)
+            status, phi, hl, hr, marched = rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du,
+                                                     zr, dzr, radius, levels, lg, slots, counts, path, need, upos,
+                                                     prune)
+            out_marched[k] = marched
+            if status != 0:
+                out_status[0] = status
+                out_status[1] = k
+                return status
         else:
             hl, _ = side_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot)
             hr, _ = side_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot)

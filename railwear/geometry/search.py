@@ -3,11 +3,14 @@
 Method: the rail of each side is a height table Z(u) in the track frame (inclined and placed, see
 ``Track.rail_table``); the wheel a dense point set uniform in arc length. For a lateral shift y and a
 roll phi about the axle centre, the height the axle centre must have for the wheel of a side to touch is
-h(phi) = max_i (Z_rail(u_i) - Z_i) (the global minimum of the vertical gap function). h_left falls and
-h_right rises with phi, so the roll where both touch (h_left = h_right) is bracketed and found by
-bisection (rigid-body kinematics, e.g. Iwnicki (ed.), Handbook of Railway Vehicle Dynamics, 2006, ch. 4);
-each step drops the wheel points that cannot hold the maximum within the remaining bracket (a Lipschitz
-bound, _search_kernels.candidate_height), the same roll bit for bit as evaluating every point.
+h(phi) = max_i (Z_rail(u_i) - Z_i) (the global minimum of the vertical gap function). h_left - h_right is
+positive at -0.1 rad and negative at +0.1 rad, so a roll where both touch (h_left = h_right) is bracketed and
+found by bisection (rigid-body kinematics, e.g. Iwnicki (ed.), Handbook of Railway Vehicle Dynamics, 2006,
+ch. 4); each step drops the wheel points that cannot hold the maximum within the remaining bracket (a
+Lipschitz bound, _search_kernels.candidate_height), the same roll bit for bit as evaluating every point.
+The rest position is the root of least height: where the height does not rise on both sides of the
+bisection's root (a large wheel's flank can make h_left - h_right turn and cross zero three times), the roll
+is marched for other roots (_search_kernels.rest_roll; ``RawContacts.marched`` marks those rows).
 The contact point is the minimum of the vertical gap, refined by a parabola through the neighbouring
 samples; a second local minimum of the gap (separated by a ridge) is the second candidate (tread/flange),
 with its separation.
@@ -55,6 +58,8 @@ class RawContacts:
     side_height: np.ndarray  # (ny, 2)
     wheel_s: np.ndarray  # (ny, 2, 2) wheel arc length of each patch [m] (NaN: no candidate)
     gap_vertical: np.ndarray  # (ny, 2, 2) vertical gap [m] (inf: no candidate)
+    marched: np.ndarray  # (ny,) bool: the bisection's root was not a local minimum of the axle height, so the
+    #                     roll was marched for the root of least height (_search_kernels.rest_roll)
 
 
 def wheel_samples(wheelset: WheelsetGeometry, step: float = WHEEL_SAMPLE_STEP):
@@ -133,7 +138,7 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
     ``yaw`` [rad] ≠ 0: the search runs on the yawed wheels' outlines seen along the track
     (:func:`silhouette`; exact for a rail constant along the track), the wheel-sample index still naming
     the profile point (so ``wheel_s`` is the wheel-profile arc length of the contact).
-    ``prune`` = False evaluates every wheel point at every step of the roll bisection (the plain method, the
+    ``prune`` = False evaluates every wheel point at every step of the roll bisections (the plain method, the
     reference of the default, which drops the points that cannot touch within the remaining bracket: the
     same result bit for bit, 2-3x faster; tests/geometry/test_search_pruned.py, benchmarks/bench_geometry.py).
     """
@@ -166,15 +171,26 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
     for k in (0, 1):
         _k.cell_slope_bounds(zr[k], dzr[k], du[k], levels[k, 0])
         _k.build_range_max(levels[k], lg)
-    cand = np.empty(wy.shape, dtype=np.int64)
+    # and of the march for the lowest root (_search_kernels.rest_roll): the candidate lists of every bisection
+    # depth, the bisection's cells, and one depth more for the march's own bisections
+    depth = int(np.ceil(np.log2(2.0 * PHI_MAX / PHI_TOL))) + 3
+    slots = np.empty((depth, 2, wy.shape[1]), dtype=np.int64)
+    counts = np.zeros((depth, 2), dtype=np.int64)
+    path = np.empty((depth, 2))
     need = np.empty(wy.shape[1])
     upos = np.empty(wy.shape[1])
+    out_status = np.zeros(2, dtype=np.int64)
+    out_marched = np.zeros(ny, dtype=np.bool_)
     status = _k.contact_search(y, ROLL_MODES[roll_mode], pivot, PHI_MAX, PHI_TOL, sigma, b0, r_nom, wy, wz, u0,
                                du, zr, dzr, SECOND_PROMINENCE, SECOND_MAX_GAP, min_sep, out_rigid, out_index,
-                               out_frac, out_gap, work, radius, levels, lg, cand, need, upos, bool(prune))
-    if status != 0:
+                               out_frac, out_gap, work, radius, levels, lg, slots, counts, path, need, upos,
+                               out_status, out_marched, bool(prune))
+    if status == 1:
         raise RuntimeError(f"contact search: no roll angle within ±{PHI_MAX} rad makes both wheels touch "
-                           f"at y = {y[status - 1]:.6g} m (is the shift beyond the flanges?)")
+                           f"at y = {y[out_status[1]]:.6g} m (is the shift beyond the flanges?)")
+    if status == 2:
+        raise RuntimeError(f"contact search: the candidate storage of the roll bisection is too shallow for its "
+                           f"tolerance {PHI_TOL} rad at y = {y[out_status[1]]:.6g} m")
     if np.any(out_index[:, :, 0] < 0) or not np.all(np.isfinite(out_rigid)):
         raise RuntimeError("contact search: a wheel does not lie over its rail for some y (wheel and rail "
                            "profiles do not overlap laterally; check the gauge and flange-back distance)")
@@ -188,5 +204,5 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
                                          0.0, ws[side, -1])
     gap = np.where(out_index >= 0, out_gap, np.inf)
     return RawContacts(y=y, roll=out_rigid[:, 0].copy(), height=out_rigid[:, 1].copy(),
-                       side_height=out_rigid[:, 2:4].copy(), wheel_s=s, gap_vertical=gap)
+                       side_height=out_rigid[:, 2:4].copy(), wheel_s=s, gap_vertical=gap, marched=out_marched)
 

@@ -46,8 +46,9 @@ def test_pruned_bisection_equals_the_plain_one_bit_for_bit(name):
     wheels, rails, inc, mode, yaw = CASES[name]
     geo = WheelsetGeometry(wheel_left=wheels[0], wheel_right=wheels[1], r0=0.46, flange_back_distance=1.360)
     track = Track(rail_left=rails[0], rail_right=rails[1], gauge=1.435, inclination=inc)
-    # tread, the contact jump of S1002/60E1 near 0.2 mm, flange root and flank, both sides
-    y = np.array([-0.0095, -0.006, -0.0002, 0.0, 0.00018, 0.0023, 0.0061, 0.0088, 0.0101])
+    # tread, the contact jump of S1002/60E1 near 0.2 mm, flange root and flank, both sides; -7.2 and 6.6 mm are
+    # flange-flank rows whose root fails the local test (rest_roll marches, finds no other root, keeps it)
+    y = np.array([-0.0095, -0.0072, -0.006, -0.0002, 0.0, 0.00018, 0.0023, 0.0061, 0.0066, 0.0088, 0.0101])
     raw = _s.search(geo, track, y, mode, yaw=yaw)
     wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, _s.WHEEL_SAMPLE_STEP, _s.RAIL_TABLE_STEP, yaw)
     assert zr.shape[1] > 1000
@@ -57,6 +58,8 @@ def test_pruned_bisection_equals_the_plain_one_bit_for_bit(name):
         phi, (hl, hr) = _plain_roll(inputs, yk, pivot)
         assert raw.roll[k] == phi, (yk, raw.roll[k], phi)
         assert raw.side_height[k, 0] == hl and raw.side_height[k, 1] == hr, yk
+    if mode == "axle":
+        assert list(np.flatnonzero(raw.marched)) == [1, 8]  # the march ran there and changed nothing
 
 
 def test_the_kept_points_hold_the_maximum_within_the_reach():
@@ -77,7 +80,7 @@ def test_the_kept_points_hold_the_maximum_within_the_reach():
         radius = np.hypot(geo.b0 + wy[side], -(geo.radius(side) + wz[side]))
         for y, phi, reach in ((0.0, 0.0, 1e-3), (0.008, -0.004, 2e-4), (-0.009, 0.003, 1e-5), (0.0092, 0.0, 0.05)):
             cand = np.arange(m, dtype=np.int64)
-            h, n = _k.candidate_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
+            h, n, _ = _k.candidate_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
                                        du[side], zr[side], dzr[side], 0.0, cand, m, radius, levels, lg, reach,
                                        need, upos)
             assert h == _k.side_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
@@ -97,10 +100,8 @@ def test_the_kept_points_hold_the_maximum_within_the_reach():
     assert dropped > 0  # the test means something: points were dropped
 
 
-@pytest.mark.xfail(strict=True, reason="known defect, not fixed (2026-12-18 review): where h_left - h_right has "
-                   "several roots in the roll bracket, the bisection returns the one its midpoints meet, not the "
-                   "lowest axle height of the rigid rest position")
-def test_the_rigid_search_takes_the_lowest_root_where_there_are_several():
+@pytest.mark.parametrize("y", [0.0059, 0.00595, 0.0060])
+def test_the_rigid_search_takes_the_lowest_root_where_there_are_several(y):
     """Large wheels in flange contact: for roll about the axle a point's need changes with the roll by about
     r tan(delta) - (b0 + y_w), so on a 70 deg flank with r0 = 0.625 m h_left - h_right rises again and has
     three roots in +-0.1 rad (found by the session's review at y = 5.9-6.0 mm, S1002/60E1 1:40). The rigid
@@ -110,7 +111,6 @@ def test_the_rigid_search_takes_the_lowest_root_where_there_are_several():
     track = Track(rail_left=rail_60e1(), rail_right=rail_60e1(), gauge=1.435, inclination=0.025)
     wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, _s.WHEEL_SAMPLE_STEP, _s.RAIL_TABLE_STEP, 0.0)
     r = (geo.radius(0), geo.radius(1))
-    y = 0.0059
 
     def heights(phi):
         return [_k.side_height(y, phi, (1.0, -1.0)[k], geo.b0, r[k], wy[k], wz[k], u0[k], du[k], zr[k], dzr[k])[0]
@@ -129,3 +129,5 @@ def test_the_rigid_search_takes_the_lowest_root_where_there_are_several():
     lowest = min(roots, key=lambda p: max(heights(p)))
     raw = _s.search(geo, track, np.array([y]))
     assert raw.roll[0] == pytest.approx(lowest, abs=1e-9)
+    assert raw.marched[0]  # the bisection's own root (on the flank) failed the local test
+    assert max(heights(raw.roll[0])) == pytest.approx(min(max(heights(p)) for p in roots), abs=1e-12)
