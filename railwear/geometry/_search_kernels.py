@@ -181,7 +181,7 @@ def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, c
                      reach, need, upos):
     """side_height over the kept points cand[:ncand] (index order, the same arithmetic), then the points
     that cannot hold the maximum anywhere within ``reach`` [rad] of phi are dropped from cand.
-    Returns (h, new ncand, the index of the wheel point holding the maximum or -1)."""
+    Returns (h, new ncand)."""
     c = np.cos(phi)
     s = np.sin(phi)
     best = -INF
@@ -204,9 +204,8 @@ def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, c
         if nd > best:
             best = nd
             istar = j
-    ipoint = cand[istar] if istar >= 0 else -1  # the maximiser's point index (before the list is compacted)
     if istar < 0 or reach >= INF:  # nothing on the table yet, or the plain bisection: keep every point
-        return best, ncand, ipoint
+        return best, ncand
     u_end = u0 + (n - 1) * du
     # the bound of the maximum from below: best(phi') >= need_star(phi') >= best - L_star |phi' - phi|
     w = radius[cand[istar]] * reach
@@ -236,33 +235,39 @@ def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, c
         if need[j] + (_range_max(levels, lg, ka, kb) + 1.0) * w + NEED_MARGIN >= floor_best:
             cand[kept] = i
             kept += 1
-    return best, kept, ipoint
+    return best, kept
 
 
 # --- the rest roll: the root of least height (the defect found 2026-12-18, mended) -------------------------
 # h_left - h_right need not fall monotonically with the roll. For roll about the axle a point's need changes with
 # phi by sigma (Z'(u) a - q), a = -(z + pivot) > 0 its depth below the roll centre and q its outward lever arm,
 # so a point on a steep flank of a large wheel (Z' a > q) rises with the roll of its own side, and the bisection
-# may meet one root of several (three in +-0.1 rad for S1002 at r0 = 0.625 m on 60E1 1:40, y = 5.9-6.0 mm; it
-# met the highest). The rigid rest position is the root of least axle height (gravity; Iwnicki (ed.), Handbook
-# of Railway Vehicle Dynamics, 2006, ch. 4: the wheelset's constraint at each shift). So:
+# may meet one root of several: S1002 on 60E1 1:40 has three roots in +-0.1 rad at y ~ 5.8-6.1 mm for
+# r0 >= 0.6 m, and the bisection met the highest (the flank). The table's convention is the rigid two-point
+# contact: of the rolls where both wheels touch, the one of least axle height (gravity lowers the wheelset as far
+# as both contacts allow; Iwnicki (ed.), Handbook of Railway Vehicle Dynamics, 2006, ch. 4). So:
 # 1. The local test: where the height max(h_left, h_right) rises on both sides of the bisection's root (by
 #    LOCAL_STEP), the root is a stable rest position (a V of the two sides' heights) and is kept, bit for bit.
-# 2. Otherwise the roll is marched from that root towards both ends of +-PHI_REST in steps growing by MARCH_RATIO
-#    from LOCAL_STEP; every sign change between two marched rolls is bisected, and the root of least height is
-#    the result. On S1002/60E1 with r0 = 0.46 m the march runs only in the flange-flank rows (|y| ~ 6.4-7.7 mm:
-#    the flank's need rises with the roll, so the height falls to one side of the only root) and changes nothing.
+# 2. Otherwise the roll is marched from that root towards +-PHI_REST in steps growing by MARCH_RATIO from
+#    LOCAL_STEP. Every sign change between two marched rolls is bisected; where |g| dips below its neighbours
+#    at three marched rolls of one sign, a golden-section search looks for the opposite sign between them (a
+#    pair of roots closer together than the step, as at the top of the three-root band, where two roots merge);
+#    the root of least height is the result. On S1002/60E1 with r0 = 0.46 m the march runs only in the
+#    flange-flank rows (|y| ~ 6.3-7.8 mm: the flank's need rises with the roll, so the height falls to one side
+#    of the only root) and changes nothing.
 # Limits (docs/profiles_and_geometry.md): a root that passes the local test is kept even if a lower one exists
-# elsewhere (two stable rest positions: none seen), and the march passes over a pair of roots closer together
-# than its step at their distance from the bisection's root (a third of that distance): it is a search, not a
-# proof. A proof (interval bounds of both heights over cells of roll) was built and measured first: 5-7x the
-# search's time on the bundled geometry, because the flank's contact lies within a millimetre of the rail
-# table's near-vertical gauge face, so every slope bound over a cell is loose (session note 2026-12-18).
+# elsewhere (two stable rest positions: none seen); a pair of roots that no three marched rolls see as a dip is
+# passed over. It is a search, not a proof. A proof (interval bounds of both heights over cells of roll) was
+# built and measured first: 4-7x the search's time on the bundled geometry, because the flank's contact lies
+# within a millimetre of the rail table's near-vertical gauge face, so every slope bound over a cell is loose.
 HEIGHT_GAIN = 1e-9  # [m] another root replaces the bisection's only when it is lower by more than this
 LOCAL_STEP = 1e-7  # [rad] the local test's step either side of the bisection's root, and the march's first step
-MARCH_RATIO = 1.5  # growth of the march's step (2 passes over the pair of roots of the r0 = 0.625 m case)
+MARCH_RATIO = 1.5  # growth of the march's step (with 2, the march alone passed over the roots at y = 6.0 mm)
 PHI_REST = 0.05  # [rad] the march ends here: no rigid rest position rolls further (the contacts' heights would
 #                  differ by 0.05 x 1.5 m = 75 mm, more than a flange's height and the rail head's gauge drop)
+GOLDEN = 0.3819660112501051  # (3 - sqrt 5) / 2, the golden-section probe's fraction
+DIP_TOL = 1e-10  # [rad] the golden-section search for a dip of |g| below zero stops at this bracket ...
+DIP_STEPS = 60  # ... or after this many probes (0.618^60 ~ 3e-13 of the bracket)
 LOCAL_RISE = 1e-13  # [m] the rise of the height the local test asks for (a V rises ~0.7 m/rad x 1e-7 rad)
 
 
@@ -289,9 +294,9 @@ def _containing(path, d, p, q):
 def _heights(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d, radius, levels, lg, need,
              upos):
     """Both side heights at phi over the candidate lists of depth d (kept whole: valid within that cell)."""
-    hl, _, _ = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
+    hl, _ = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
                                 slots[d, 0], counts[d, 0], radius[0], levels[0], lg, INF, need, upos)
-    hr, _, _ = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
+    hr, _ = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
                                 slots[d, 1], counts[d, 1], radius[1], levels[1], lg, INF, need, upos)
     return hl, hr
 
@@ -306,9 +311,9 @@ def _bisect(y, lo, hi, falling, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, d
     while hi - lo > phi_tol:
         mid = 0.5 * (lo + hi)
         reach = 0.5 * (hi - lo) if prune else INF
-        hl, nl, _ = candidate_height(y, mid, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
+        hl, nl = candidate_height(y, mid, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
                                      pivot, slots[d, 0], nl, radius[0], levels[0], lg, reach, need, upos)
-        hr, nr, _ = candidate_height(y, mid, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
+        hr, nr = candidate_height(y, mid, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
                                      pivot, slots[d, 1], nr, radius[1], levels[1], lg, reach, need, upos)
         if (hl - hr > 0.0) == falling:
             lo = mid
@@ -316,11 +321,43 @@ def _bisect(y, lo, hi, falling, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, d
             hi = mid
     phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
     reach = 0.5 * (hi - lo) if prune else INF
-    hl, nl, _ = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
+    hl, nl = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
                                  slots[d, 0], nl, radius[0], levels[0], lg, reach, need, upos)
-    hr, nr, _ = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
+    hr, nr = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
                                  slots[d, 1], nr, radius[1], levels[1], lg, reach, need, upos)
     return phi, hl, hr
+
+
+@numba.njit(cache=True)
+def _dip(y, a, m, b, sgn, g_m, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d, radius, levels,
+         lg, need, upos):
+    """Golden-section search on [a, b] for the least sgn * g (g = h_left - h_right), from the interior point m
+    where it is below both ends, until g changes sign, the bracket is DIP_TOL wide or DIP_STEPS probes are spent.
+    Candidate lists of depth d (valid on [a, b]). Returns (phi, g) of the least value found."""
+    fm = sgn * g_m
+    for _ in range(DIP_STEPS):
+        if b - a <= DIP_TOL or fm <= 0.0:
+            break
+        if m - a > b - m:
+            x = m - GOLDEN * (m - a)
+        else:
+            x = m + GOLDEN * (b - m)
+        h0, h1 = _heights(y, x, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d, radius, levels,
+                          lg, need, upos)
+        fx = sgn * (h0 - h1)
+        if fx < fm:
+            if x < m:
+                b = m
+            else:
+                a = m
+            m = x
+            fm = fx
+        else:
+            if x < m:
+                a = x
+            else:
+                b = x
+    return m, sgn * fm
 
 
 @numba.njit(cache=True)
@@ -364,9 +401,9 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
         reach = 0.5 * (hi - lo)  # every later midpoint lies within half the bracket of this one
         if not prune:
             reach = INF  # keeps every point
-        hl, nl, _ = candidate_height(y, mid, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
+        hl, nl = candidate_height(y, mid, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
                                      pivot, slots[d, 0], counts[d, 0], radius[0], levels[0], lg, reach, need, upos)
-        hr, nr, _ = candidate_height(y, mid, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
+        hr, nr = candidate_height(y, mid, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
                                      pivot, slots[d, 1], counts[d, 1], radius[1], levels[1], lg, reach, need, upos)
         counts[d, 0] = nl
         counts[d, 1] = nr
@@ -379,50 +416,82 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
         _copy_slot(slots, counts, d, d - 1)
     phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
     reach = 0.5 * (hi - lo) if prune else INF
-    hl, _, _ = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
+    hl, _ = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
                                 slots[d, 0], counts[d, 0], radius[0], levels[0], lg, reach, need, upos)
-    hr, _, _ = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
+    hr, _ = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
                                 slots[d, 1], counts[d, 1], radius[1], levels[1], lg, reach, need, upos)
     if d == 0:
         return 0, phi, hl, hr, False
     best = max(hl, hr)
     phi1 = phi
     # 1. the local test
-    k = _containing(path, d, phi1 - LOCAL_STEP, phi1 + LOCAL_STEP)
-    h0, h1 = _heights(y, phi1 - LOCAL_STEP, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k,
-                      radius, levels, lg, need, upos)
-    h2, h3 = _heights(y, phi1 + LOCAL_STEP, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k,
-                      radius, levels, lg, need, upos)
+    x_l = max(phi1 - LOCAL_STEP, -phi_max)  # within the bracket, where depth 0's lists hold
+    x_r = min(phi1 + LOCAL_STEP, phi_max)
+    k = _containing(path, d, x_l, x_r)
+    h0, h1 = _heights(y, x_l, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k, radius, levels,
+                      lg, need, upos)
+    h2, h3 = _heights(y, x_r, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k, radius, levels,
+                      lg, need, upos)
     if max(h0, h1) > best + LOCAL_RISE and max(h2, h3) > best + LOCAL_RISE:
         return 0, phi, hl, hr, False
-    # 2. the march to both ends of the bracket
+    # 2. the march to both ends of +-PHI_REST (or to the local test's point, where the root lies beyond)
+    lim_lo = min(-PHI_REST, x_l)
+    lim_hi = max(PHI_REST, x_r)
     for direction in (-1.0, 1.0):
-        x_prev = phi1 + direction * LOCAL_STEP
+        x_prev = x_l if direction < 0.0 else x_r
         g_prev = (h0 - h1) if direction < 0.0 else (h2 - h3)
+        x_pp = x_prev
+        g_pp = g_prev
+        triple = False  # x_pp, x_prev and the next point hold no sign change between them
         step = LOCAL_STEP
         last = False
         while not last:
             step *= MARCH_RATIO
             x = phi1 + direction * step
-            if x <= -PHI_REST or x >= PHI_REST:
-                x = direction * PHI_REST
+            if x <= lim_lo:
+                x = lim_lo
                 last = True
-            p = min(x, x_prev)
-            q = max(x, x_prev)
-            k = _containing(path, d, p, q)
+            elif x >= lim_hi:
+                x = lim_hi
+                last = True
+            k = _containing(path, d, min(x, x_prev), max(x, x_prev))
             hx0, hx1 = _heights(y, x, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k, radius,
                                 levels, lg, need, upos)
             gx = hx0 - hx1
+            n_roots = 0
             if (gx > 0.0) != (g_prev > 0.0):  # a sign change between the two: its root
-                _copy_slot(slots, counts, scratch, k)
-                g_lo = g_prev if x_prev < x else gx
-                r, hr0, hr1 = _bisect(y, p, q, g_lo > 0.0, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot,
-                                      slots, counts, scratch, radius, levels, lg, need, upos, prune)
+                n_roots = 1
+                ra = min(x, x_prev)
+                rb = max(x, x_prev)
+                g_ra = g_prev if x_prev < x else gx
+            elif triple and abs(g_prev) < abs(g_pp) and abs(g_prev) < abs(gx):
+                # |g| dips between x_pp and x: a pair of roots may lie inside, closer than the step
+                lo_d = min(x_pp, x)
+                hi_d = max(x_pp, x)
+                k = _containing(path, d, lo_d, hi_d)
+                xs, gs = _dip(y, lo_d, x_prev, hi_d, 1.0 if g_prev > 0.0 else -1.0, g_prev, sigma, b0, r_nom, wy, wz,
+                              u0, du, zr, dzr, pivot, slots, counts, k, radius, levels, lg, need, upos)
+                if (gs > 0.0) != (g_prev > 0.0):
+                    n_roots = 2
+                    ra = lo_d
+                    rb = xs
+                    g_ra = g_prev
+            for which in range(n_roots):  # bisect each root found: [ra, rb] and, for a pair, [xs, hi_d]
+                if which == 1:
+                    ra = xs
+                    rb = hi_d
+                    g_ra = gs
+                _copy_slot(slots, counts, scratch, _containing(path, d, ra, rb))
+                r, hr0, hr1 = _bisect(y, ra, rb, g_ra > 0.0, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr,
+                                      pivot, slots, counts, scratch, radius, levels, lg, need, upos, prune)
                 if max(hr0, hr1) < best - HEIGHT_GAIN:
                     best = max(hr0, hr1)
                     phi = r
                     hl = hr0
                     hr = hr1
+            triple = (gx > 0.0) == (g_prev > 0.0)
+            x_pp = x_prev
+            g_pp = g_prev
             x_prev = x
             g_prev = gx
     return 0, phi, hl, hr, True

@@ -80,7 +80,7 @@ def test_the_kept_points_hold_the_maximum_within_the_reach():
         radius = np.hypot(geo.b0 + wy[side], -(geo.radius(side) + wz[side]))
         for y, phi, reach in ((0.0, 0.0, 1e-3), (0.008, -0.004, 2e-4), (-0.009, 0.003, 1e-5), (0.0092, 0.0, 0.05)):
             cand = np.arange(m, dtype=np.int64)
-            h, n, _ = _k.candidate_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
+            h, n = _k.candidate_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
                                        du[side], zr[side], dzr[side], 0.0, cand, m, radius, levels, lg, reach,
                                        need, upos)
             assert h == _k.side_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
@@ -100,14 +100,17 @@ def test_the_kept_points_hold_the_maximum_within_the_reach():
     assert dropped > 0  # the test means something: points were dropped
 
 
-@pytest.mark.parametrize("y", [0.0059, 0.00595, 0.0060])
-def test_the_rigid_search_takes_the_lowest_root_where_there_are_several(y):
+# three-root rows of S1002 on 60E1 1:40: the band's middle, and its top, where two of the roots are closer
+# together than the march's step (found by the review of 2026-12-18: 6.1 mm at 0.625 m, 6.0 mm at 0.7 m)
+@pytest.mark.parametrize("r0, y", [(0.625, 0.0059), (0.625, 0.00595), (0.625, 0.0060), (0.625, 0.0061),
+                                   (0.7, 0.0060)])
+def test_the_rigid_search_takes_the_lowest_root_where_there_are_several(r0, y):
     """Large wheels in flange contact: for roll about the axle a point's need changes with the roll by about
-    r tan(delta) - (b0 + y_w), so on a 70 deg flank with r0 = 0.625 m h_left - h_right rises again and has
-    three roots in +-0.1 rad (found by the session's review at y = 5.9-6.0 mm, S1002/60E1 1:40). The rigid
-    rest position is the root of least axle height (gravity). An exact reference: every root of the plain
-    g(phi) on a fine scan, refined by the same bisection, and the least of their heights."""
-    geo = WheelsetGeometry(wheel_left=s1002(), wheel_right=s1002(), r0=0.625, flange_back_distance=1.360)
+    r tan(delta) - (b0 + y_w), so on a 70 deg flank with r0 >= 0.6 m h_left - h_right rises again and has
+    three roots in +-0.1 rad (S1002/60E1 1:40, y ~ 5.8-6.1 mm). The table's rest position is the root of least
+    axle height. The reference: every root of the plain g(phi) on a fine scan, refined by the same bisection,
+    and the least of their heights."""
+    geo = WheelsetGeometry(wheel_left=s1002(), wheel_right=s1002(), r0=r0, flange_back_distance=1.360)
     track = Track(rail_left=rail_60e1(), rail_right=rail_60e1(), gauge=1.435, inclination=0.025)
     wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, _s.WHEEL_SAMPLE_STEP, _s.RAIL_TABLE_STEP, 0.0)
     r = (geo.radius(0), geo.radius(1))
@@ -116,18 +119,20 @@ def test_the_rigid_search_takes_the_lowest_root_where_there_are_several(y):
         return [_k.side_height(y, phi, (1.0, -1.0)[k], geo.b0, r[k], wy[k], wz[k], u0[k], du[k], zr[k], dzr[k])[0]
                 for k in (0, 1)]
 
-    phis = np.linspace(-_s.PHI_MAX, _s.PHI_MAX, 4001)
+    phis = np.linspace(-_s.PHI_MAX, _s.PHI_MAX, 8001)
     g = np.array([np.subtract(*heights(p)) for p in phis])
     roots = []
-    for k in np.flatnonzero((g[:-1] > 0.0) & (g[1:] <= 0.0)):
+    for k in np.flatnonzero((g[:-1] > 0.0) != (g[1:] > 0.0)):  # every sign change, either way
         lo, hi = phis[k], phis[k + 1]
+        falling = g[k] > 0.0
         while hi - lo > _s.PHI_TOL:
             mid = 0.5 * (lo + hi)
-            lo, hi = (mid, hi) if np.subtract(*heights(mid)) > 0.0 else (lo, mid)
+            lo, hi = (mid, hi) if (np.subtract(*heights(mid)) > 0.0) == falling else (lo, mid)
         roots.append(0.5 * (lo + hi))
-    assert len(roots) >= 2  # the case means something: several roots
+    assert len(roots) == 3  # the case means something: several roots
     lowest = min(roots, key=lambda p: max(heights(p)))
     raw = _s.search(geo, track, np.array([y]))
     assert raw.roll[0] == pytest.approx(lowest, abs=1e-9)
     assert raw.marched[0]  # the bisection's own root (on the flank) failed the local test
+    assert _s.search(geo, track, np.array([y]), prune=False).roll[0] == raw.roll[0]  # the plain method agrees
     assert max(heights(raw.roll[0])) == pytest.approx(min(max(heights(p)) for p in roots), abs=1e-12)
