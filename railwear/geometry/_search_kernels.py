@@ -295,9 +295,9 @@ def _heights(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, co
              upos):
     """Both side heights at phi over the candidate lists of depth d (kept whole: valid within that cell)."""
     hl, _ = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
-                                slots[d, 0], counts[d, 0], radius[0], levels[0], lg, INF, need, upos)
+                             slots[d, 0], counts[d, 0], radius[0], levels[0], lg, INF, need, upos)
     hr, _ = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
-                                slots[d, 1], counts[d, 1], radius[1], levels[1], lg, INF, need, upos)
+                             slots[d, 1], counts[d, 1], radius[1], levels[1], lg, INF, need, upos)
     return hl, hr
 
 
@@ -312,9 +312,9 @@ def _bisect(y, lo, hi, falling, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, d
         mid = 0.5 * (lo + hi)
         reach = 0.5 * (hi - lo) if prune else INF
         hl, nl = candidate_height(y, mid, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
-                                     pivot, slots[d, 0], nl, radius[0], levels[0], lg, reach, need, upos)
+                                  pivot, slots[d, 0], nl, radius[0], levels[0], lg, reach, need, upos)
         hr, nr = candidate_height(y, mid, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
-                                     pivot, slots[d, 1], nr, radius[1], levels[1], lg, reach, need, upos)
+                                  pivot, slots[d, 1], nr, radius[1], levels[1], lg, reach, need, upos)
         if (hl - hr > 0.0) == falling:
             lo = mid
         else:
@@ -322,9 +322,9 @@ def _bisect(y, lo, hi, falling, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, d
     phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
     reach = 0.5 * (hi - lo) if prune else INF
     hl, nl = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
-                                 slots[d, 0], nl, radius[0], levels[0], lg, reach, need, upos)
+                              slots[d, 0], nl, radius[0], levels[0], lg, reach, need, upos)
     hr, nr = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
-                                 slots[d, 1], nr, radius[1], levels[1], lg, reach, need, upos)
+                              slots[d, 1], nr, radius[1], levels[1], lg, reach, need, upos)
     return phi, hl, hr
 
 
@@ -402,9 +402,9 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
         if not prune:
             reach = INF  # keeps every point
         hl, nl = candidate_height(y, mid, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
-                                     pivot, slots[d, 0], counts[d, 0], radius[0], levels[0], lg, reach, need, upos)
+                                  pivot, slots[d, 0], counts[d, 0], radius[0], levels[0], lg, reach, need, upos)
         hr, nr = candidate_height(y, mid, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
-                                     pivot, slots[d, 1], counts[d, 1], radius[1], levels[1], lg, reach, need, upos)
+                                  pivot, slots[d, 1], counts[d, 1], radius[1], levels[1], lg, reach, need, upos)
         counts[d, 0] = nl
         counts[d, 1] = nr
         if hl - hr > 0.0:
@@ -417,9 +417,9 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
     phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
     reach = 0.5 * (hi - lo) if prune else INF
     hl, _ = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
-                                slots[d, 0], counts[d, 0], radius[0], levels[0], lg, reach, need, upos)
+                             slots[d, 0], counts[d, 0], radius[0], levels[0], lg, reach, need, upos)
     hr, _ = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
-                                slots[d, 1], counts[d, 1], radius[1], levels[1], lg, reach, need, upos)
+                             slots[d, 1], counts[d, 1], radius[1], levels[1], lg, reach, need, upos)
     if d == 0:
         return 0, phi, hl, hr, False
     best = max(hl, hr)

@@ -136,3 +136,46 @@ def test_the_rigid_search_takes_the_lowest_root_where_there_are_several(r0, y):
     assert raw.marched[0]  # the bisection's own root (on the flank) failed the local test
     assert _s.search(geo, track, np.array([y]), prune=False).roll[0] == raw.roll[0]  # the plain method agrees
     assert max(heights(raw.roll[0])) == pytest.approx(min(max(heights(p)) for p in roots), abs=1e-12)
+
+
+def test_the_contact_table_carries_the_lowest_root():
+    """The seam search -> table: contact_table's roll and elevation at a three-root row are the tread root's
+    (r0 = 0.625 m, y = +-5.9 mm; the flank root lies 4.1 mm higher), as the search gives them."""
+    from railwear.geometry import contact_table
+
+    geo = WheelsetGeometry(wheel_left=s1002(), wheel_right=s1002(), r0=0.625, flange_back_distance=1.360)
+    track = Track(rail_left=rail_60e1(), rail_right=rail_60e1(), gauge=1.435, inclination=0.025)
+    y = np.array([-0.0059, 0.0, 0.0059])  # a uniform grid, as the table asks
+    table = contact_table(geo, track, y)
+    raw = _s.search(geo, track, y)
+    assert np.array_equal(table.roll, raw.roll)
+    assert abs(table.roll[2]) < 0.001 and table.roll[2] == -table.roll[0]  # the tread root, mirrored
+    assert table.elevation[2] == pytest.approx(raw.height[2] - raw.height[1], abs=1e-15)
+    assert table.elevation[2] < 0.0005  # the tread root: 0.3 mm above the centred wheelset (the flank's: 4.4 mm)
+
+
+def test_rest_roll_reports_too_shallow_storage():
+    """status 2 of the kernel (the wrapper turns it into a RuntimeError): candidate storage shallower than the
+    bisection's depth for its tolerance is refused, not overrun."""
+    geo = WheelsetGeometry(wheel_left=s1002(), wheel_right=s1002(), r0=0.46, flange_back_distance=1.360)
+    track = Track(rail_left=rail_60e1(), rail_right=rail_60e1(), gauge=1.435, inclination=0.025)
+    wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, _s.WHEEL_SAMPLE_STEP, _s.RAIL_TABLE_STEP, 0.0)
+    nu, m = zr.shape[1], wy.shape[1]
+    levels = np.empty((2, int(np.floor(np.log2(nu - 1))) + 1, nu - 1))
+    lg = np.empty(nu, dtype=np.int64)
+    for k in (0, 1):
+        _k.cell_slope_bounds(zr[k], dzr[k], du[k], levels[k, 0])
+        _k.build_range_max(levels[k], lg)
+    sigma, b0, r_nom = np.array([1.0, -1.0]), np.array([geo.b0, geo.b0]), np.array([geo.radius(0), geo.radius(1)])
+    radius = np.hypot(b0[:, None] + wy, -(r_nom[:, None] + wz))
+
+    def run(depth):
+        slots = np.empty((depth, 2, m), dtype=np.int64)
+        return _k.rest_roll(0.001, 0.0, _s.PHI_MAX, _s.PHI_TOL, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, radius,
+                            levels, lg, slots, np.zeros((depth, 2), dtype=np.int64), np.empty((depth, 2)),
+                            np.empty(m), np.empty(m), True)
+
+    assert run(10)[0] == 2
+    status, phi, hl, hr, marched = run(int(np.ceil(np.log2(2.0 * _s.PHI_MAX / _s.PHI_TOL))) + 3)
+    assert status == 0 and hl == pytest.approx(hr, abs=1e-12) and not marched
+    assert phi == _s.search(geo, track, np.array([0.001])).roll[0]
