@@ -291,13 +291,23 @@ def _containing(path, d, p, q):
 
 
 @numba.njit(cache=True)
+def _both(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, n0, n1, radius, levels, lg, reach, need,
+          upos):
+    """candidate_height of both sides at phi on the candidate lists of depth d (n0, n1 entries; pruned in place
+    for ``reach``). Returns (h_left, new n0, h_right, new n1)."""
+    hl, n0 = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
+                              slots[d, 0], n0, radius[0], levels[0], lg, reach, need, upos)
+    hr, n1 = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
+                              slots[d, 1], n1, radius[1], levels[1], lg, reach, need, upos)
+    return hl, n0, hr, n1
+
+
+@numba.njit(cache=True)
 def _heights(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d, radius, levels, lg, need,
              upos):
     """Both side heights at phi over the candidate lists of depth d (kept whole: valid within that cell)."""
-    hl, _ = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
-                             slots[d, 0], counts[d, 0], radius[0], levels[0], lg, INF, need, upos)
-    hr, _ = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
-                             slots[d, 1], counts[d, 1], radius[1], levels[1], lg, INF, need, upos)
+    hl, _, hr, _ = _both(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, counts[d, 0],
+                         counts[d, 1], radius, levels, lg, INF, need, upos)
     return hl, hr
 
 
@@ -311,20 +321,16 @@ def _bisect(y, lo, hi, falling, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, d
     while hi - lo > phi_tol:
         mid = 0.5 * (lo + hi)
         reach = 0.5 * (hi - lo) if prune else INF
-        hl, nl = candidate_height(y, mid, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
-                                  pivot, slots[d, 0], nl, radius[0], levels[0], lg, reach, need, upos)
-        hr, nr = candidate_height(y, mid, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
-                                  pivot, slots[d, 1], nr, radius[1], levels[1], lg, reach, need, upos)
+        hl, nl, hr, nr = _both(y, mid, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, nl, nr, radius,
+                               levels, lg, reach, need, upos)
         if (hl - hr > 0.0) == falling:
             lo = mid
         else:
             hi = mid
     phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
     reach = 0.5 * (hi - lo) if prune else INF
-    hl, nl = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
-                              slots[d, 0], nl, radius[0], levels[0], lg, reach, need, upos)
-    hr, nr = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
-                              slots[d, 1], nr, radius[1], levels[1], lg, reach, need, upos)
+    hl, nl, hr, nr = _both(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, nl, nr, radius,
+                           levels, lg, reach, need, upos)
     return phi, hl, hr
 
 
@@ -401,12 +407,9 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
         reach = 0.5 * (hi - lo)  # every later midpoint lies within half the bracket of this one
         if not prune:
             reach = INF  # keeps every point
-        hl, nl = candidate_height(y, mid, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
-                                  pivot, slots[d, 0], counts[d, 0], radius[0], levels[0], lg, reach, need, upos)
-        hr, nr = candidate_height(y, mid, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
-                                  pivot, slots[d, 1], counts[d, 1], radius[1], levels[1], lg, reach, need, upos)
-        counts[d, 0] = nl
-        counts[d, 1] = nr
+        hl, counts[d, 0], hr, counts[d, 1] = _both(y, mid, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots,
+                                                   d, counts[d, 0], counts[d, 1], radius, levels, lg, reach, need,
+                                                   upos)
         if hl - hr > 0.0:
             lo = mid
         else:
@@ -416,10 +419,8 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
         _copy_slot(slots, counts, d, d - 1)
     phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
     reach = 0.5 * (hi - lo) if prune else INF
-    hl, _ = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
-                             slots[d, 0], counts[d, 0], radius[0], levels[0], lg, reach, need, upos)
-    hr, _ = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
-                             slots[d, 1], counts[d, 1], radius[1], levels[1], lg, reach, need, upos)
+    hl, _, hr, _ = _both(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, counts[d, 0],
+                         counts[d, 1], radius, levels, lg, reach, need, upos)
     if d == 0:
         return 0, phi, hl, hr, False
     best = max(hl, hr)

@@ -145,6 +145,8 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
     if roll_mode not in ROLL_MODES:
         raise ValueError(f"roll_mode: expected one of {tuple(ROLL_MODES)}, got {roll_mode!r}")
     y = np.ascontiguousarray(np.atleast_1d(np.asarray(y, dtype=float)))
+    if y.ndim != 1 or not np.all(np.isfinite(y)):
+        raise ValueError(f"y: expected finite lateral shifts [m] (a number or a 1-D array), got {y!r}")
     if not (STEP_MIN <= wheel_step <= STEP_MAX):
         raise ValueError(f"wheel_step: expected {STEP_MIN:g}..{STEP_MAX:g} m, got {wheel_step}")
     if not (STEP_MIN <= rail_step <= STEP_MAX):
@@ -172,7 +174,9 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
         _k.cell_slope_bounds(zr[k], dzr[k], du[k], levels[k, 0])
         _k.build_range_max(levels[k], lg)
     # and of the march for the lowest root (_search_kernels.rest_roll): the candidate lists of every bisection
-    # depth, the bisection's cells, and one depth more for the march's own bisections
+    # depth, the bisection's cells, and the march's scratch: the bisection halves 2 PHI_MAX to PHI_TOL in
+    # ceil(log2(2 PHI_MAX / PHI_TOL)) steps (38), then its final list takes one depth and the scratch the last,
+    # with one to spare against the rounding of the bracket's widths
     depth = int(np.ceil(np.log2(2.0 * PHI_MAX / PHI_TOL))) + 3
     slots = np.empty((depth, 2, wy.shape[1]), dtype=np.int64)
     counts = np.zeros((depth, 2), dtype=np.int64)
@@ -191,9 +195,15 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
     if status == 2:
         raise RuntimeError(f"contact search: the candidate storage of the roll bisection is too shallow for its "
                            f"tolerance {PHI_TOL} rad at y = {y[out_status[1]]:.6g} m")
-    if np.any(out_index[:, :, 0] < 0) or not np.all(np.isfinite(out_rigid)):
-        raise RuntimeError("contact search: a wheel does not lie over its rail for some y (wheel and rail "
-                           "profiles do not overlap laterally; check the gauge and flange-back distance)")
+    # a side whose wheel has no point over its rail table needs "height -INF" (_search_kernels.INF): the sign
+    # test of the bracket passes with both sides so, and the roll would be the bracket's end
+    off = out_rigid[:, 2:4] <= -0.5 * _k.INF
+    if np.any(off) or np.any(out_index[:, :, 0] < 0) or not np.all(np.isfinite(out_rigid)):
+        k = int(np.flatnonzero(np.any(off, axis=1) | np.any(out_index[:, :, 0] < 0, axis=1)
+                               | ~np.all(np.isfinite(out_rigid), axis=1))[0])
+        raise RuntimeError(f"contact search: a wheel does not lie over its rail at y = {y[k]:.6g} m (wheel and "
+                           "rail profiles do not overlap laterally; check the shift, the gauge and the "
+                           "flange-back distance)")
     ds = ws[:, 1] - ws[:, 0]  # (2,)
     s = np.full((ny, 2, 2), np.nan)
     for side in (0, 1):

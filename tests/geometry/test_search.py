@@ -108,3 +108,21 @@ def test_second_candidate_tread_and_flange():
     assert np.all(gaps[has] > 0) and np.all(gaps[has] < 0.01)
     assert np.all(tb.data[:, :, 0, GAP] == 0.0)
     assert np.all(tb.data[..., CURV_A] > 0)
+
+
+@pytest.mark.parametrize("y", [np.nan, np.inf, -np.inf])
+def test_search_refuses_a_non_finite_shift(y):
+    from railwear.geometry.search import search
+
+    with pytest.raises(ValueError, match="y: expected finite lateral shifts"):
+        search(WheelsetGeometry(), Track(), [0.0, y])
+
+
+@pytest.mark.parametrize("y", [0.1, -0.2, 0.5])
+def test_search_refuses_a_shift_where_a_wheel_leaves_its_rail(y):
+    """Both side heights are then -INF, which passed the bracket's sign test: the search returned the roll
+    -0.1 rad and a height of -1e300 m, with no error (found in the read-through of 2026-12-18)."""
+    from railwear.geometry.search import search
+
+    with pytest.raises(RuntimeError, match=r"does not lie over its rail at y = "):
+        search(WheelsetGeometry(), Track(), [0.0, y])
