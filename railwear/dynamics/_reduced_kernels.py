@@ -15,12 +15,13 @@ velocity are linear in u (small track slopes, the local track frame of railwear.
 
 so each patch has a creepage column (ξ_k, η_k, φ_k) per u_k and the creepages are Σ_k u_k (ξ_k, η_k,
 φ_k). The creep forces' generalized forces are Q_k = V Σ_patches (F_x ξ_k + F_y η_k + M_z φ_k), hence
-Σ_k Q_k u_k = -Σ P_patch exactly (FASTSIM's P = -V(F_x ξ + F_y η + M_z φ)). The normal forces are the
-constraint forces of the rigid contact (no work); their magnitudes come from the static vertical
-force and roll-moment balance under the weight W at every table node (``static_loads_kernel``) and
-set the Hertz patches; the weight acts through the potential W z (z = z_i(x) + z_c(y_r): the
-gravitational stiffness). The towing force keeps u_0 = V: P_tow = -Q_0 V. Energy:
-P_tow = Σ P_patch + dampers + d/dt(½ m ẏ² + ½ I ψ̇² + ½ k_y y² + ½ k_ψ ψ² + W z), with a residual
+Σ_k Q_k u_k = -Σ P_patch exactly (FASTSIM's P = -V(F_x ξ + F_y η + M_z φ)). The normal forces' magnitudes
+come from the static vertical force and roll-moment balance under the weight W at every table node
+(``static_loads_kernel``) and set the Hertz patches; their lateral component acts on y through the
+potential U(y_r) = -∫ F_y dy (F_y = Σ N n_y at the nodes: the gravitational stiffness, as the elastic
+model's settled normal forces give it; railwear.dynamics.reduced.static_loads), the weight on the track's
+height through W z_i(x). The towing force keeps u_0 = V: P_tow = -Q_0 V. Energy:
+P_tow = Σ P_patch + dampers + d/dt(½ m ẏ² + ½ I ψ̇² + ½ k_y y² + ½ k_ψ ψ² + W z_i + U), with a residual
 Q_Ω Ω of the spin solve booked apart (it is the solve's error, not physics).
 
 All parameters arrive as arguments (Numba freezes globals); the integer constants are field indices.
@@ -33,12 +34,12 @@ import math
 import numba
 
 from railwear.contact._kernels import creepage_kernel, fastsim_kernel, flexibility_kernel
-from railwear.geometry._kernels import JUMP_WHEEL_Y, lookup_contact
+from railwear.geometry._kernels import lookup_contact
 from railwear.geometry._layout import ANGLE, POS_Y, POS_Z, RAIL_Y, WHEEL_S, WHEEL_Y, X_PER_YAW
 
 from ._deposit import deposit_line_pair as _deposit_pair
 from ._reduced_static import (NSTAT, S_A, S_B, S_DROLL, S_DU, S_DZ, S_N, S_PEN, S_RESIDUAL, S_ROLL, S_U,  # noqa: F401
-                              S_Z, static_loads_kernel)
+                              S_Z, patch_jumps, static_loads_kernel)
 from ._kernels import (L_ACTIVE, L_BAD_STAGE, L_CALLS, L_H, L_OUT_OF_TABLE, L_T_STEP, L_V_WEAR, NLEDGER, NPOUT,
                        O_A, O_B, O_ETA, O_FX, O_FY, O_MZ, O_N, O_PEN, O_PHI, O_POWER, O_RAIL_Y, O_WHEEL_S,
                        O_WHEEL_Y, O_XI, P_BOUND, P_CPSI, P_CY, P_FRICTION, P_IRR_DX, P_IRR_N, P_IRR_X0, P_KPSI,
@@ -69,7 +70,7 @@ RR_Z = 3  # axle height z over the rigid contact at y = 0 (z_c(y_r) + vertical i
 RR_SPIN = 4  # quasi-static spin rate Ω [rad/s]
 RR_P_PATCH = 5  # frictional power of all patches [W]
 RR_P_DAMP = 6  # suspension damper power [W]
-RR_E_POT = 7  # suspension springs + W z [J]
+RR_E_POT = 7  # suspension springs + W z_i + U [J]
 RR_TRACK_Y = 8
 RR_TRACK_Z = 9
 RR_OUT_OF_TABLE = 10
@@ -386,12 +387,7 @@ def reduced_force_kernel(q, qd, t, ledger, params, y_start, y_step, roll_tab, el
             out[O_WHEEL_S] = pat[WHEEL_S]
             i = side * 2 + p
             # static load, from the nearer node where the patch jumps between the nodes (as lookup_contact)
-            wa = data[k, side, p, WHEEL_Y]
-            wb = data[k + 1, side, p, WHEEL_Y]
-            ra = data[k, side, p, RAIL_Y]
-            rb = data[k + 1, side, p, RAIL_Y]
-            if abs(wb - wa) > JUMP_WHEEL_Y or abs(rb - ra) > JUMP_WHEEL_Y or (
-                    (stat[k, S_N + i] > 0.0) != (stat[k + 1, S_N + i] > 0.0)):
+            if patch_jumps(data, stat, k, side, p):
                 src = k if f < 0.5 else k + 1
                 n_s = stat[src, S_N + i]
                 a = stat[src, S_A + i]
@@ -481,7 +477,7 @@ def reduced_force_kernel(q, qd, t, ledger, params, y_start, y_step, roll_tab, el
     q_spin = qv[3]
     work[W_SPIN_OFFSET] = spin - guess
 
-    # generalized forces: creep + weight potential + suspension to the ideal frame
+    # generalized forces: creep + the normal forces' potential U + suspension to the ideal frame
     W = params[P_WEIGHT]
     q_y = qv[1] - du_pot - params[P_KY] * q[0] - params[P_CY] * qd[0]
     q_psi = qv[2] - params[P_KPSI] * q[1] - params[P_CPSI] * qd[1]

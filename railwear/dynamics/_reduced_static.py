@@ -9,7 +9,8 @@ import numba
 import numpy as np
 
 from railwear.contact._kernels import hertz_from_approach_kernel, hertz_kernel
-from railwear.geometry._layout import ANGLE, CURV_A, CURV_B, GAP, NO_CONTACT_GAP, POS_Y, POS_Z
+from railwear.geometry._kernels import JUMP_WHEEL_Y
+from railwear.geometry._layout import ANGLE, CURV_A, CURV_B, GAP, NO_CONTACT_GAP, POS_Y, POS_Z, RAIL_Y, WHEEL_Y
 
 # --- static loads per table node: (ny, NSTAT) ------------------------------------------------------------
 S_N = 0  # normal forces of the 4 patches (side*2 + patch) [N]
@@ -19,11 +20,12 @@ S_Z = 12  # axle height z_c = rigid elevation + static Hertz Δz [m]
 S_ROLL = 13  # roll φ_c = rigid roll + static Δφ [rad]
 S_RESIDUAL = 14  # relative residual of the static balance [-]
 S_PEN = 15  # static penetrations of the 4 patches [m]
-S_DZ = 19  # node slopes dz_c/dy [-] and dφ_c/dy [rad/m] (central differences; the cubic Hermite
-S_DROLL = 20  # interpolation of z_c, φ_c between nodes makes the weight's force continuous)
-S_U = 21  # potential of the constrained wheelset U = W z_c + Σ (2/5) N δ (weight + Hertz springs at the
-#           static equilibrium: the elastic model's potential minimised over height and roll) [J]
-S_DU = 22  # its node slope dU/dy [N]
+S_DZ = 19  # node slopes dz_c/dy [-] and dφ_c/dy [rad/m] (differences that do not cross a contact jump,
+S_DROLL = 20  # railwear.dynamics.reduced.static_loads; the cubic Hermite interpolation of z_c, φ_c uses them)
+S_U = 21  # potential of the constrained lateral motion [J]: static_loads_kernel writes the static energy
+#           W z_c + Σ (2/5) N δ (weight + Hertz springs at the equilibrium); railwear.dynamics.reduced.static_loads
+#           replaces it by -∫ F_y dy over the nodes, anchored at the centre node's static energy
+S_DU = 22  # node slope dU/dy = -F_y [N], F_y = Σ N n_y the lateral force of the static normal contact forces
 NSTAT = 23
 
 HERTZ_STIFFNESS_FACTOR = 1.5  # dN/dδ = 1.5 N/δ (Hertz)
@@ -32,6 +34,29 @@ STATIC_ITERATIONS = 60  # Newton iterations of the static balance (converges in 
 STATIC_TOLERANCE = 1e-12  # relative residual of the static balance
 STATIC_MAX_DZ = 5.0e-5  # [m] largest height step of one Newton iteration (≈ half the static Hertz approach)
 STATIC_MAX_DROLL = 5.0e-3  # [rad] largest roll step of one Newton iteration
+
+
+@numba.njit(cache=True)
+def patch_jumps(data, stat, k, side, p):
+    """True where patch slot (side, p) jumps between table nodes k and k + 1: its contact point moves by more
+    than JUMP_WHEEL_Y on the wheel or the rail (as railwear.geometry._kernels.lookup_contact), or its static
+    load starts or ends. Across such an interval the patch data are taken from the nearer node."""
+    i = side * 2 + p
+    return (abs(data[k + 1, side, p, WHEEL_Y] - data[k, side, p, WHEEL_Y]) > JUMP_WHEEL_Y
+            or abs(data[k + 1, side, p, RAIL_Y] - data[k, side, p, RAIL_Y]) > JUMP_WHEEL_Y
+            or (stat[k, S_N + i] > 0.0) != (stat[k + 1, S_N + i] > 0.0))
+
+
+@numba.njit(cache=True)
+def interval_jumps(data, stat, out):
+    """out (ny - 1,) bool: True for the intervals between table nodes where any patch slot jumps."""
+    for k in range(data.shape[0] - 1):
+        jump = False
+        for side in range(2):
+            for p in range(2):
+                if patch_jumps(data, stat, k, side, p):
+                    jump = True
+        out[k] = jump
 
 
 @numba.njit(cache=True)
@@ -77,6 +102,9 @@ def static_loads_kernel(roll_tab, elev_tab, data, weight, e_star, out):
     Unknowns (Δz, Δφ) from the rigid contact; every patch of the node (primary and second, with its
     gap) carries the Hertz load of its penetration; Newton on Σ N n_z = weight and
     Σ N (POS_Y n_z - POS_Z n_y) = 0 (creep forces neglected, as railwear.dynamics.inputs.static_state).
+    Also the lateral force of those normal forces, S_DU = -Σ N n_y, and the static energy in S_U; the node
+    slopes S_DZ, S_DROLL and the potential S_U of the lateral motion are the wrapper's
+    (railwear.dynamics.reduced.static_loads).
     """
     tmp = np.zeros(5)
     for k in range(data.shape[0]):
@@ -144,8 +172,14 @@ def static_loads_kernel(roll_tab, elev_tab, data, weight, e_star, out):
         out[k, S_Z] = elev_tab[k] + dz
         out[k, S_ROLL] = roll_tab[k] + droll
         e_hertz = 0.0
-        for i in range(4):
-            if out[k, S_N + i] > 0.0:
-                e_hertz += HERTZ_ENERGY_FACTOR * out[k, S_N + i] * out[k, S_PEN + i]
+        f_y = 0.0
+        for side in range(2):
+            sigma = 1.0 if side == 0 else -1.0
+            for p in range(2):
+                n = out[k, S_N + side * 2 + p]
+                if n > 0.0:
+                    e_hertz += HERTZ_ENERGY_FACTOR * n * out[k, S_PEN + side * 2 + p]
+                    f_y += n * (-sigma * math.sin(data[k, side, p, ANGLE]))  # N n_y, n as in _pen
         out[k, S_U] = weight * out[k, S_Z] + e_hertz
+        out[k, S_DU] = -f_y
         out[k, S_RESIDUAL] = res

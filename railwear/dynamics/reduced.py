@@ -21,6 +21,7 @@ from railwear.geometry._layout import NFIELD
 
 from . import _kernels as K
 from . import _reduced_kernels as R
+from ._reduced_static import interval_jumps
 from .deposit_spec import activate_ledger, deposit_quadrature
 from .inputs import (build_table, check_model, check_table, dual_lengths, profile_nodes, static_state,
                      wear_law_params, wheel_rail_profiles)
@@ -74,16 +75,60 @@ def check_wheelset_model(model) -> str:
 
 def static_loads(table, weight: float, e_star: float) -> np.ndarray:
     """(ny, NSTAT) static Hertz equilibrium at every node of the packed table (fields R.S_*): the
-    constraint functions z_c(y), φ_c(y) with their node slopes, and the normal loads and semi-axes of the
-    four patch slots."""
+    constraint functions z_c(y), φ_c(y) with their node slopes (``node_slopes``), the normal loads and
+    semi-axes of the four patch slots, and the potential U of the lateral motion with its node slopes.
+
+    The lateral force is that of the static normal contact forces, F_y = Σ N n_y, at every node: what the
+    elastic wheelset feels once its height and roll have settled (it applies N n, docs/dynamics.md). U is
+    -∫ F_y dy by the trapezoid rule from the centre node, where it equals the static energy
+    W z_c + Σ (2/5) N δ; so the kernel's cubic Hermite interpolation of U with the node slopes -F_y gives
+    exactly the linear interpolation of F_y between nodes. The static energy itself is not a potential of
+    F_y: the Hertz approach depends on the contact's curvatures, so where the contact point jumps the energy
+    jumps (by 0.9 J at y ≈ 0.25 mm on new S1002/60E1 1:40, a spurious well of the lateral motion), and
+    elsewhere its slope differs from -F_y by the curvatures' change (6-8 % at y = 0.4-0.7 mm).
+    """
     out = np.zeros((np.asarray(table.data).shape[0], R.NSTAT))
     R.static_loads_kernel(np.ascontiguousarray(table.roll, dtype=float),
                           np.ascontiguousarray(table.elevation, dtype=float),
                           np.ascontiguousarray(table.data, dtype=float), float(weight), float(e_star), out)
     step = float(table.y_step)
-    out[:, R.S_DZ] = np.gradient(out[:, R.S_Z], step)
-    out[:, R.S_DROLL] = np.gradient(out[:, R.S_ROLL], step)
-    out[:, R.S_DU] = np.gradient(out[:, R.S_U], step)
+    jumps = np.zeros(max(out.shape[0] - 1, 0), dtype=bool)
+    interval_jumps(np.ascontiguousarray(table.data, dtype=float), out, jumps)
+    out[:, R.S_DZ] = node_slopes(out[:, R.S_Z], step, jumps)
+    out[:, R.S_DROLL] = node_slopes(out[:, R.S_ROLL], step, jumps)
+    # U from the centre node outwards, so that nodes beyond the valid range (flange climb, where the static
+    # balance has no solution) do not reach the centre's values through the running sum's round-off
+    slope = out[:, R.S_DU]
+    k0 = int(np.argmin(np.abs(float(table.y_start) + step * np.arange(slope.size))))
+    work = 0.5 * step * (slope[1:] + slope[:-1])  # ∫ of the linear F_y over each interval, negated
+    u = np.empty(slope.size)
+    u[k0] = out[k0, R.S_U]
+    u[k0 + 1:] = u[k0] + np.cumsum(work[k0:])
+    u[:k0] = u[k0] - np.cumsum(work[:k0][::-1])[::-1]
+    out[:, R.S_U] = u
+    return out
+
+
+def node_slopes(values, step: float, jumps) -> np.ndarray:
+    """Slopes of node values (n,) with spacing ``step`` [m] that do not difference across a contact jump:
+    central differences, one-sided next to an interval where ``jumps`` (n - 1,) is True, zero between two
+    such intervals. Where the contact point jumps, the static Hertz approach jumps with it (z_c by 14 µm
+    at y ≈ 0.25 mm on new S1002/60E1 1:40), and a difference across it would be a spurious slope of the
+    constraint; the constraint's own jump is left to the cubic Hermite interpolation over that interval."""
+    values = np.asarray(values, dtype=float)
+    d = np.diff(values) / step
+    ok = ~np.asarray(jumps, dtype=bool)
+    left = np.zeros(values.size, dtype=bool)
+    right = np.zeros(values.size, dtype=bool)
+    left[1:] = ok
+    right[:-1] = ok
+    dl = np.zeros(values.size)
+    dr = np.zeros(values.size)
+    dl[1:] = d
+    dr[:-1] = d
+    both = left & right
+    out = np.where(left, dl, 0.0) + np.where(right, dr, 0.0)
+    out[both] *= 0.5
     return out
 
 

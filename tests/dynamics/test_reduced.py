@@ -16,6 +16,7 @@ from railwear.dynamics import simulate
 from railwear.dynamics import _reduced_kernels as R
 from railwear.dynamics.inputs import build_table, dual_lengths, wheel_rail_profiles
 from railwear.dynamics.reduced import build_reduced, static_loads, valid_range
+from railwear.geometry._layout import ANGLE
 from railwear.model import model_from_dict
 
 from .test_simulate import HUNT_SUSPENSION, _linear_critical_speed, _zero_crossings
@@ -187,14 +188,136 @@ def test_vehicle_refuses_the_reduced_model():
         simulate(m, 0.01)
 
 
-@pytest.mark.xfail(strict=True, reason="known (docs/dynamics.md, reduced model): on new S1002/60E1 with the "
-                   "default 0.1 mm table nodes the reduced wheelset stops at y ≈ 0.30 mm in the contact-jump zone, "
-                   "where the elastic one returns to the centre; an XPASS says the fix landed")
 def test_reduced_wheelset_released_off_centre_returns_to_the_centre(model_factory, s1002_table):
+    # until 2026-12-18 the reduced wheelset stopped at y = 0.301 mm (a spurious well of the static energy at the
+    # contact jump, docs/dynamics.md); the elastic model: 2.2e-12 m after 1 s, the reduced one now 2.7e-12 m
     m = _reduced(model_factory, speed=44.44, y0=0.002, suspension={"lateral_stiffness_N_per_m": 7.4e6,
                                                                     "yaw_stiffness_Nm_per_rad": 6.28e7})
-    r = simulate(m, 1.0, table=s1002_table)  # the elastic model: 2.4e-12 m after 1 s; the reduced: 0.301 mm
+    r = simulate(m, 1.0, table=s1002_table)
     assert abs(r.lateral_shift[-1]) < 0.05e-3
+
+
+def test_lateral_potential_is_the_normal_forces_and_has_no_well_at_the_contact_jump(s1002_table):
+    st = static_loads(s1002_table, WEIGHT, E_STAR)
+    data = np.asarray(s1002_table.data)
+    sigma = np.array([1.0, -1.0])[None, :, None]
+    f_y = np.sum(st[:, R.S_N:R.S_N + 4].reshape(-1, 2, 2) * (-sigma * np.sin(data[..., ANGLE])), axis=(1, 2))
+    np.testing.assert_allclose(st[:, R.S_DU], -f_y, rtol=1e-12, atol=1e-9)
+    # U is -∫ F_y dy (trapezoid): the kernel's Hermite force is then the linear interpolation of F_y
+    np.testing.assert_allclose(np.diff(st[:, R.S_U]), 0.5 * s1002_table.y_step * (st[1:, R.S_DU] + st[:-1, R.S_DU]),
+                               rtol=1e-9, atol=1e-12)
+    # the normal forces centre the wheelset: U rises from the centre node to both sides over the valid range
+    # (the static energy W z_c + Σ 2/5 N δ falls by 0.9 J across the contact jump at y ≈ 0.25 mm)
+    lo, hi = valid_range(s1002_table, st)
+    y = s1002_table.y_start + s1002_table.y_step * np.arange(st.shape[0])
+    k0 = int(np.argmin(np.abs(y)))
+    inside = np.flatnonzero((y >= lo - 1e-12) & (y <= hi + 1e-12))
+    assert np.all(np.diff(st[k0:inside[-1] + 1, R.S_U]) > 0.0)
+    assert np.all(np.diff(st[inside[0]:k0 + 1, R.S_U]) < 0.0)
+
+
+def test_node_slopes_do_not_difference_across_a_contact_jump(s1002_table):
+    from railwear.dynamics._reduced_static import interval_jumps
+    from railwear.dynamics.reduced import node_slopes
+
+    # a quadratic: central differences are exact inside; next to a jump one-sided (exact slope at the interval's
+    # midpoint); between two jumps zero
+    h = 0.1e-3
+    y = h * np.arange(8)
+    v = 3.0 * y**2 - 2.0 * y
+    jumps = np.array([False, False, True, True, False, False, False])  # intervals 2-3 and 3-4 jump
+    d = node_slopes(v, h, jumps)
+    exact = 6.0 * y - 2.0
+    np.testing.assert_allclose(d[[1, 5, 6]], exact[[1, 5, 6]], rtol=1e-12)
+    np.testing.assert_allclose(d[[0, 2, 4, 7]], [6.0 * 0.5 * h - 2.0, 6.0 * 1.5 * h - 2.0, 6.0 * 4.5 * h - 2.0,
+                                                 6.0 * 6.5 * h - 2.0], rtol=1e-12)
+    assert d[3] == 0.0
+    # new S1002/60E1 1:40: the left contact jumps between 0.2 and 0.3 mm, the right one between -0.3 and -0.2 mm
+    st = static_loads(s1002_table, WEIGHT, E_STAR)
+    out = np.zeros(st.shape[0] - 1, dtype=bool)
+    interval_jumps(np.ascontiguousarray(s1002_table.data), st, out)
+    mid = s1002_table.y_start + s1002_table.y_step * (np.arange(out.size) + 0.5)
+    near = np.abs(mid) < 1e-3
+    assert sorted(np.round(mid[near & out] * 1e3, 6)) == [-0.25, 0.25]
+
+
+def _quasi_static_elastic(system, y, psi, speed, weight, table):
+    """The elastic kernel's (lateral force, yaw moment, patch power) at (y, ψ) with zero lateral and yaw rates,
+    once height, roll and spin have settled: Newton on (vertical force, roll moment, spin moment) = 0."""
+    from railwear.dynamics import _kernels as K
+    from railwear.dynamics.inputs import static_state
+    from railwear.dynamics.system import _rotation_matrix, _rotation_vector
+
+    def kernel(x):
+        a = _rotation_matrix(psi, x[1])
+        q = np.zeros(6)
+        q[1], q[2], q[3:6] = y, x[0], _rotation_vector(a)
+        qd = np.zeros(6)
+        qd[0], qd[3:6] = speed, a.T @ (x[2] * a[:, 1])
+        gen, _, rec = system.evaluate(q, qd)
+        torque = a @ gen[3:6]
+        return np.array([gen[2], torque[0], gen[4]]) / weight, gen[1], torque[2], rec[K.R_P_PATCH]
+
+    roll, elevation, dz, _ = static_state(table, y, weight, E_STAR)
+    x = np.array([elevation + dz, roll, speed / 0.46])
+    for _ in range(20):
+        r0 = kernel(x)[0]
+        if np.max(np.abs(r0)) < 1e-12:
+            break
+        jac = np.empty((3, 3))
+        for j, h in enumerate((1e-8, 1e-7, 1e-4)):
+            xp = x.copy()
+            xp[j] += h
+            jac[:, j] = (kernel(xp)[0] - r0) / h
+        x = x + np.linalg.solve(jac, -r0)
+    assert np.max(np.abs(kernel(x)[0])) < 1e-10
+    return kernel(x)[1:]
+
+
+def test_the_seam_reduced_against_the_elastic_kernel_at_quasi_static_states(model_factory, s1002_table):
+    # the reduced kernel at (y, ψ) against the elastic kernel at the same (y, ψ) with its height, roll and spin
+    # settled (no rates): lateral force, yaw moment and frictional power agree to 1.5 % at these table nodes
+    # (measured at most 0.68 %, 0.51 %, 0.89 %; what is left is the roll the elastic wheelset takes under the
+    # creep forces' moment, ≈ 1 µrad, which tilts the spin axis). With the static energy's slope as the lateral
+    # normal force the reduced kernel gave -3,222 N against the elastic -3,452 N at 0.4 mm (7 %) and
+    # +3,096 N against -2,696 N at 0.3 mm
+    from railwear.dynamics.reduced import _make_force_function
+    from railwear.dynamics.system import build_system
+
+    susp = {"lateral_stiffness_N_per_m": 7.4e6, "yaw_stiffness_Nm_per_rad": 6.28e7}
+    speed = 44.44
+    elastic = build_system(model_factory(speed=speed, suspension=susp), duration=0.1, table=s1002_table)
+    reduced = build_reduced(_reduced(model_factory, speed=speed, suspension=susp), duration=0.1, table=s1002_table)
+    force = _make_force_function(reduced)
+    dev = []
+    for psi in (0.0, -0.13e-3):
+        for y in (0.1e-3, 0.3e-3, 0.4e-3, 0.6e-3, -0.5e-3):
+            for _ in range(4):  # the spin and load-transfer warm starts settle
+                gen = np.array(force(None, 0.0, 0, [y, psi], [0.0, 0.0]))
+            power = reduced.buffers["rec"][R.RR_P_PATCH]
+            f_e, m_e, p_e = _quasi_static_elastic(elastic, y, psi, speed, WEIGHT, s1002_table)
+            dev.append((abs(gen[0] / f_e - 1.0), abs(gen[1] / m_e - 1.0), abs(power / p_e - 1.0)))
+    worst = np.max(np.array(dev), axis=0)  # measured 0.68 %, 0.51 %, 0.89 % (10 states)
+    assert np.all(worst < 0.015), worst
+
+
+def test_reduced_dissipates_like_the_elastic_model_on_a_lateral_sine(model_factory, s1002_table):
+    # the nominal suspension at 44.44 m/s on a lateral sine 2 mm / 25 m, 1.5 s (means over the last 2/3): measured
+    # elastic 436.9 W, reduced 439.4 W (+0.6 %), line energy on the profiles L1 1.5 % apart; with the static
+    # energy's slope as the lateral normal force the reduced model gave 504.0 W (+15 %) and L1 17 %
+    # (models/s1002_60e1_tangent.toml, 16 x 16 cells: 383.9 W against 386.1 W, and 434.6 W before)
+    susp = {"lateral_stiffness_N_per_m": 7.4e6, "yaw_stiffness_Nm_per_rad": 6.28e7,
+            "lateral_damping_Ns_per_m": 2.0e4, "yaw_damping_Nms_per_rad": 2.0e4}
+    track = lambda x: (2e-3 * np.sin(2 * np.pi * x / 25.0), 0.0 * x)  # noqa: E731
+    out = {}
+    for kind in ("elastic", "reduced"):
+        r = simulate(model_factory(speed=44.44, suspension=susp, wheelset_model=kind), 1.5, table=s1002_table,
+                     irregularity=track)
+        n = len(r.t) // 3
+        out[kind] = (np.mean(r.dissipated_power[n:]), r.line_energy * dual_lengths(r.profile_s))
+    assert out["reduced"][0] == pytest.approx(out["elastic"][0], rel=0.02)
+    spread = np.sum(np.abs(out["reduced"][1] - out["elastic"][1])) / np.sum(np.abs(out["elastic"][1]))
+    assert spread < 0.04
 
 
 def test_reduced_model_refuses_a_curved_design_line(model_factory, cone):
