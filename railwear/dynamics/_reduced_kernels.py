@@ -78,7 +78,7 @@ RR_FINITE = 11
 RR_P_TOW = 12  # towing power -Q_0 V [W]
 RR_Q_SPIN = 13  # residual creep moment about the axle after the spin solve [N m]
 RR_WEAR_RATE = 14  # wear volume rate [m³/s] (only when depositing)
-RR_F_LATERAL = 15  # Σ creep force along local y + constraint (weight) lateral force -W z_c' [N]
+RR_F_LATERAL = 15  # Σ creep force along local y + the normal contacts' lateral force F_y = -dU/dy [N]
 RR_X = 16  # distance [m]
 NREC_R = 17
 

@@ -24,7 +24,8 @@ S_DZ = 19  # node slopes dz_c/dy [-] and dφ_c/dy [rad/m] (differences that do n
 S_DROLL = 20  # railwear.dynamics.reduced.static_loads; the cubic Hermite interpolation of z_c, φ_c uses them)
 S_U = 21  # potential of the constrained lateral motion [J]: static_loads_kernel writes the static energy
 #           W z_c + Σ (2/5) N δ (weight + Hertz springs at the equilibrium); railwear.dynamics.reduced.static_loads
-#           replaces it by -∫ F_y dy over the nodes, anchored at the centre node's static energy
+#           replaces it by -∫ F_y dy over the nodes, anchored at the centre node's static energy (the kernel's
+#           own S_U and S_DU are not a potential and its slope: use static_loads, not the kernel alone)
 S_DU = 22  # node slope dU/dy = -F_y [N], F_y = Σ N n_y the lateral force of the static normal contact forces
 NSTAT = 23
 

@@ -110,25 +110,27 @@ def static_loads(table, weight: float, e_star: float) -> np.ndarray:
 
 
 def node_slopes(values, step: float, jumps) -> np.ndarray:
-    """Slopes of node values (n,) with spacing ``step`` [m] that do not difference across a contact jump:
-    central differences, one-sided next to an interval where ``jumps`` (n - 1,) is True, zero between two
-    such intervals. Where the contact point jumps, the static Hertz approach jumps with it (z_c by 14 µm
+    """Slopes of node values (n,) with spacing ``step`` [m] that do not difference across a single contact
+    jump: central differences, one-sided where exactly one of the node's two intervals has ``jumps``
+    (n - 1,) True. Where the contact point jumps, the static Hertz approach jumps with it (z_c by 14 µm
     at y ≈ 0.25 mm on new S1002/60E1 1:40), and a difference across it would be a spurious slope of the
-    constraint; the constraint's own jump is left to the cubic Hermite interpolation over that interval."""
+    constraint; the constraint's own jump is left to the cubic Hermite interpolation over that interval.
+    A node between two jump intervals keeps the central difference: on worn, conformal profiles the
+    contact point moves by more than the jump threshold between nodes in whole runs of smooth z_c
+    (39 such intervals inside ±6.2 mm on the elastic model's S1002 after 20,000 km), where a zero slope
+    would be wrong and a central one is right."""
     values = np.asarray(values, dtype=float)
+    jumps = np.asarray(jumps, dtype=bool)
+    if jumps.shape != (max(values.size - 1, 0),):
+        raise ValueError(f"jumps: expected {max(values.size - 1, 0)} interval flags, got shape {jumps.shape}")
+    if values.size < 2:
+        return np.zeros(values.size)
     d = np.diff(values) / step
-    ok = ~np.asarray(jumps, dtype=bool)
-    left = np.zeros(values.size, dtype=bool)
-    right = np.zeros(values.size, dtype=bool)
-    left[1:] = ok
-    right[:-1] = ok
-    dl = np.zeros(values.size)
-    dr = np.zeros(values.size)
-    dl[1:] = d
-    dr[:-1] = d
-    both = left & right
-    out = np.where(left, dl, 0.0) + np.where(right, dr, 0.0)
-    out[both] *= 0.5
+    out = np.empty(values.size)
+    out[0], out[-1] = d[0], d[-1]  # an end node has one interval (as np.gradient)
+    left, right = d[:-1], d[1:]  # the intervals either side of the inner nodes
+    jl, jr = jumps[:-1], jumps[1:]
+    out[1:-1] = np.where(jl & ~jr, right, np.where(jr & ~jl, left, 0.5 * (left + right)))
     return out
 
 
@@ -152,19 +154,24 @@ def valid_range(table, stat) -> tuple[float, float]:
     return float(y[lo]), float(y[hi])
 
 
-def reduced_mode_rates(rates: dict, *, weight, mass, stat, y_start, y_step) -> dict:
+def reduced_mode_rates(rates: dict, *, mass, stat, y_start, y_step) -> dict:
     """The elastic model's mode rates without the modes the constraints remove, plus the gravitational
-    stiffness of the elevation potential W z_c(y): ω = sqrt(W c / m) with c the mean curvature of z_c over
-    ±GRAVITY_MODE_AMPLITUDE_M, c = (z_c(a) + z_c(-a) - 2 z_c(0)) / a² (a secant: the contact jumps make
-    the node-to-node curvature a series of kinks, not a stiffness an oscillation sees)."""
+    stiffness of the lateral potential U(y): ω = sqrt(k / m) with k the secant stiffness of the normal
+    contacts' lateral force over ±GRAVITY_MODE_AMPLITUDE_M, k = (dU/dy(a) - dU/dy(-a)) / (2a) (a secant: the
+    contact jumps make the node-to-node stiffness a series of steps, not a stiffness an oscillation sees).
+    ``stat`` is ``static_loads`` of the table whose first node is at ``y_start`` [m] (spacing ``y_step``);
+    ``mass`` [kg]. Until 2026-12-18 the stiffness was W times the curvature of z_c, read from a grid that
+    started at the valid range's edge instead of the table's first node (5.8 mm off on S1002/60E1: 211 rad/s,
+    30.7 rad/s read at the right nodes; from the lateral force 29.0 rad/s). The nominal model's step is set by
+    its yaw spring, 237 rad/s, either way."""
     out = {k: v for k, v in rates.items() if k not in _ELIMINATED}
     y = y_start + y_step * np.arange(stat.shape[0])
     a = GRAVITY_MODE_AMPLITUDE_M
     if y[0] <= -a and a <= y[-1]:
-        z = np.interp([-a, 0.0, a], y, stat[:, R.S_Z])
-        c = (z[0] + z[2] - 2.0 * z[1]) / a**2
-        if c > 0:
-            out["gravitational stiffness"] = math.sqrt(weight * c / mass)
+        du = np.interp([-a, a], y, stat[:, R.S_DU])
+        k = (du[1] - du[0]) / (2.0 * a)
+        if k > 0:
+            out["gravitational stiffness"] = math.sqrt(k / mass)
     return out
 
 
@@ -319,7 +326,8 @@ def build_reduced(model, *, duration: float, load_case=None, state: SimulationSt
                            roll_inertia=ws.roll_inertia_kg_m2, yaw_inertia=i_yaw, radius=ws.nominal_radius_m,
                            half_gauge_b0=b0, f11=f11_, f22=f22_, hertz_stiffness=k_hertz,
                            springs=[("lateral suspension", k_y, c_y, mass), ("yaw suspension", k_psi, c_psi, i_yaw)])
-        return reduced_mode_rates(rates, weight=weight, mass=mass, stat=stat, y_start=y_lo, y_step=float(table.y_step))
+        return reduced_mode_rates(rates, mass=mass, stat=stat, y_start=float(table.y_start),
+                                  y_step=float(table.y_step))
 
     rates = rates_at(f11, f22)
     step = reduced_time_step(rates, sim.output_interval_s, safety=safety)

@@ -92,19 +92,20 @@ def test_static_loads_balance_weight_and_roll_moment(s1002_table):
 
 
 def test_energy_balance_closes_on_a_smooth_irregular_track(model_factory, s1002_table):
-    # towing = dissipated + dampers + change of (kinetic + springs + weight/Hertz potential), at the
-    # RK44 stages: closes to the spin solve's residual and the step's truncation (measured -1.5e-4 with the
-    # lateral, 1e-8 with the vertical irregularity)
+    # towing = dissipated + dampers + change of (kinetic + springs + W z_i + the lateral potential U), at the
+    # RK44 stages. At 1 ms with 8 spin passes, so that neither the step's truncation nor the spin solve's
+    # residual hides the other: measured -2.4e-5 (lateral; the run crosses the contact jump at |y| = 0.25 mm)
+    # and 3.0e-10 (vertical). At the default 4 ms and 4 passes the two were -1.07e-3 and +1.15e-3 and cancelled.
     m = _reduced(model_factory, speed=44.0, y0=0.002, suspension={"lateral_stiffness_N_per_m": 7.4e6,
                                                                   "yaw_stiffness_Nm_per_rad": 6.28e7,
                                                                   "lateral_damping_Ns_per_m": 2e4})
     track = {"lateral": lambda x: (1e-3 * np.sin(x / 5.0), 0.0 * x),
              "vertical": lambda x: (0.0 * x, 1e-3 * np.sin(x / 5.0))}
     for name, f in track.items():
-        r = simulate(m, 1.0, table=s1002_table, irregularity=f)
+        r = simulate(m, 1.0, table=s1002_table, irregularity=f, time_step=1e-3, spin_passes=8)
         eb = r.energy_balance
         assert eb.dissipated_energy > 20.0, name
-        assert abs(eb.relative_error) < 5e-4, (name, eb)
+        assert abs(eb.relative_error) < 1e-4, (name, eb)
     # the vertical irregularity is paid by the towing: it lifts the weight
     assert eb.towing_energy > eb.dissipated_energy + 0.5 * abs(eb.mechanical_energy_change)
 
@@ -201,6 +202,7 @@ def test_lateral_potential_is_the_normal_forces_and_has_no_well_at_the_contact_j
     st = static_loads(s1002_table, WEIGHT, E_STAR)
     data = np.asarray(s1002_table.data)
     sigma = np.array([1.0, -1.0])[None, :, None]
+    # the definition (its sign and frame are checked against the elastic kernel in the seam test below)
     f_y = np.sum(st[:, R.S_N:R.S_N + 4].reshape(-1, 2, 2) * (-sigma * np.sin(data[..., ANGLE])), axis=(1, 2))
     np.testing.assert_allclose(st[:, R.S_DU], -f_y, rtol=1e-12, atol=1e-9)
     # U is -∫ F_y dy (trapezoid): the kernel's Hermite force is then the linear interpolation of F_y
@@ -220,18 +222,20 @@ def test_node_slopes_do_not_difference_across_a_contact_jump(s1002_table):
     from railwear.dynamics._reduced_static import interval_jumps
     from railwear.dynamics.reduced import node_slopes
 
-    # a quadratic: central differences are exact inside; next to a jump one-sided (exact slope at the interval's
-    # midpoint); between two jumps zero
+    # a quadratic: central differences are exact inside, and between two jumps; next to one jump one-sided
+    # (the exact slope at the smooth interval's midpoint); the end nodes one-sided
     h = 0.1e-3
-    y = h * np.arange(8)
+    y = h * np.arange(9)
     v = 3.0 * y**2 - 2.0 * y
-    jumps = np.array([False, False, True, True, False, False, False])  # intervals 2-3 and 3-4 jump
+    jumps = np.array([False, False, True, True, False, False, True, False])  # intervals 2-3, 3-4, 6-7
     d = node_slopes(v, h, jumps)
     exact = 6.0 * y - 2.0
-    np.testing.assert_allclose(d[[1, 5, 6]], exact[[1, 5, 6]], rtol=1e-12)
-    np.testing.assert_allclose(d[[0, 2, 4, 7]], [6.0 * 0.5 * h - 2.0, 6.0 * 1.5 * h - 2.0, 6.0 * 4.5 * h - 2.0,
-                                                 6.0 * 6.5 * h - 2.0], rtol=1e-12)
-    assert d[3] == 0.0
+    np.testing.assert_allclose(d[[1, 3, 5]], exact[[1, 3, 5]], rtol=1e-12)
+    np.testing.assert_allclose(d[[0, 2, 4, 6, 7, 8]], 6.0 * h * np.array([0.5, 1.5, 4.5, 5.5, 7.5, 7.5]) - 2.0,
+                               rtol=1e-12)
+    np.testing.assert_allclose(node_slopes(v, h, np.zeros(8, dtype=bool)), np.gradient(v, h), rtol=1e-13)
+    with pytest.raises(ValueError, match="jumps"):
+        node_slopes(v, h, jumps[:-1])
     # new S1002/60E1 1:40: the left contact jumps between 0.2 and 0.3 mm, the right one between -0.3 and -0.2 mm
     st = static_loads(s1002_table, WEIGHT, E_STAR)
     out = np.zeros(st.shape[0] - 1, dtype=bool)
@@ -280,7 +284,8 @@ def test_the_seam_reduced_against_the_elastic_kernel_at_quasi_static_states(mode
     # (measured at most 0.68 %, 0.51 %, 0.89 %; what is left is the roll the elastic wheelset takes under the
     # creep forces' moment, ≈ 1 µrad, which tilts the spin axis). With the static energy's slope as the lateral
     # normal force the reduced kernel gave -3,222 N against the elastic -3,452 N at 0.4 mm (7 %) and
-    # +3,096 N against -2,696 N at 0.3 mm
+    # +3,096 N against -2,696 N at 0.3 mm. The states avoid the jump interval 0.2-0.3 mm itself, where the reduced
+    # force goes linearly from node to node and the elastic one steps (docs/dynamics.md).
     from railwear.dynamics.reduced import _make_force_function
     from railwear.dynamics.system import build_system
 
