@@ -94,8 +94,9 @@ def static_loads(table, weight: float, e_star: float) -> np.ndarray:
     step = float(table.y_step)
     jumps = np.zeros(max(out.shape[0] - 1, 0), dtype=bool)
     interval_jumps(np.ascontiguousarray(table.data, dtype=float), out, jumps)
-    out[:, R.S_DZ] = node_slopes(out[:, R.S_Z], step, jumps)
-    out[:, R.S_DROLL] = node_slopes(out[:, R.S_ROLL], step, jumps)
+    solved = out[:, R.S_RESIDUAL] < STATIC_VALID_RESIDUAL
+    out[:, R.S_DZ] = node_slopes(out[:, R.S_Z], step, jumps, solved)
+    out[:, R.S_DROLL] = node_slopes(out[:, R.S_ROLL], step, jumps, solved)
     # U from the centre node outwards, so that nodes beyond the valid range (flange climb, where the static
     # balance has no solution) do not reach the centre's values through the running sum's round-off
     slope = out[:, R.S_DU]
@@ -109,28 +110,45 @@ def static_loads(table, weight: float, e_star: float) -> np.ndarray:
     return out
 
 
-def node_slopes(values, step: float, jumps) -> np.ndarray:
+def node_slopes(values, step: float, jumps, solved=None) -> np.ndarray:
     """Slopes of node values (n,) with spacing ``step`` [m] that do not difference across a single contact
-    jump: central differences, one-sided where exactly one of the node's two intervals has ``jumps``
-    (n - 1,) True. Where the contact point jumps, the static Hertz approach jumps with it (z_c by 14 µm
-    at y ≈ 0.25 mm on new S1002/60E1 1:40), and a difference across it would be a spurious slope of the
-    constraint; the constraint's own jump is left to the cubic Hermite interpolation over that interval.
-    A node between two jump intervals keeps the central difference: on worn, conformal profiles the
-    contact point moves by more than the jump threshold between nodes in whole runs of smooth z_c
-    (39 such intervals inside ±6.2 mm on the elastic model's S1002 after 20,000 km), where a zero slope
-    would be wrong and a central one is right."""
+    jump nor into a node whose static balance is not solved: central differences; one-sided where exactly
+    one of the node's two intervals has ``jumps`` (n - 1,) True, or where one of them reaches a node with
+    ``solved`` (n,) False (default: all solved); zero where neither interval is usable.
+
+    Where the contact point jumps, the static Hertz approach jumps with it (z_c by 14 µm at y ≈ 0.25 mm on
+    new S1002/60E1 1:40), and a difference across it would be a spurious slope of the constraint; the
+    constraint's own jump is left to the cubic Hermite interpolation over that interval. A node between
+    two jump intervals keeps the central difference: on worn, conformal profiles the contact point moves by
+    more than the jump threshold between nodes in whole runs of smooth z_c (39 such intervals inside
+    ±6.2 mm on the elastic model's S1002 after 20,000 km), where a zero slope would be wrong. Beyond the
+    valid range (deep flange contact) the static balance has no solution; a difference into such a node gave
+    the last valid node a slope of -28 (z_c) and -43 rad/m (φ_c) against 0.37 and 0.40 on its inner side (S1002
+    worn by the reduced model to 34,180 km), which drove a run out of the table."""
     values = np.asarray(values, dtype=float)
     jumps = np.asarray(jumps, dtype=bool)
-    if jumps.shape != (max(values.size - 1, 0),):
-        raise ValueError(f"jumps: expected {max(values.size - 1, 0)} interval flags, got shape {jumps.shape}")
-    if values.size < 2:
-        return np.zeros(values.size)
+    n = values.size
+    if jumps.shape != (max(n - 1, 0),):
+        raise ValueError(f"jumps: expected {max(n - 1, 0)} interval flags, got shape {jumps.shape}")
+    solved = np.ones(n, dtype=bool) if solved is None else np.asarray(solved, dtype=bool)
+    if solved.shape != (n,):
+        raise ValueError(f"solved: expected {n} node flags, got shape {solved.shape}")
+    out = np.zeros(n)
+    if n < 2:
+        return out
     d = np.diff(values) / step
-    out = np.empty(values.size)
-    out[0], out[-1] = d[0], d[-1]  # an end node has one interval (as np.gradient)
-    left, right = d[:-1], d[1:]  # the intervals either side of the inner nodes
-    jl, jr = jumps[:-1], jumps[1:]
-    out[1:-1] = np.where(jl & ~jr, right, np.where(jr & ~jl, left, 0.5 * (left + right)))
+    usable = solved[:-1] & solved[1:]
+    # each node's left and right interval (none beyond the ends): its slope, whether usable, whether it jumps
+    dl, dr = np.concatenate(([0.0], d)), np.concatenate((d, [0.0]))
+    ul, ur = np.concatenate(([False], usable)), np.concatenate((usable, [False]))
+    jl, jr = np.concatenate(([False], jumps)), np.concatenate((jumps, [False]))
+    both = ul & ur
+    central = both & (jl == jr)
+    out[central] = 0.5 * (dl[central] + dr[central])
+    take_left = (ul & ~ur) | (both & jr & ~jl)
+    take_right = (ur & ~ul) | (both & jl & ~jr)
+    out[take_left] = dl[take_left]
+    out[take_right] = dr[take_right]
     return out
 
 

@@ -236,6 +236,16 @@ def test_node_slopes_do_not_difference_across_a_contact_jump(s1002_table):
     np.testing.assert_allclose(node_slopes(v, h, np.zeros(8, dtype=bool)), np.gradient(v, h), rtol=1e-13)
     with pytest.raises(ValueError, match="jumps"):
         node_slopes(v, h, jumps[:-1])
+    # never into a node whose static balance is unsolved (beyond the valid range: the last valid node took a
+    # slope of -28 from it on a worn profile), whether or not the intervals jump
+    solved = np.ones(9, dtype=bool)
+    solved[[0, 8]] = False
+    e = node_slopes(v, h, np.array([True] * 8), solved)
+    np.testing.assert_allclose(e[[1, 7]], 6.0 * h * np.array([1.5, 6.5]) - 2.0, rtol=1e-12)
+    np.testing.assert_allclose(e[2:7], exact[2:7], rtol=1e-12)  # between two jumps: central
+    assert e[0] == 0.0 and e[8] == 0.0
+    with pytest.raises(ValueError, match="solved"):
+        node_slopes(v, h, jumps, solved[:-1])
     # new S1002/60E1 1:40: the left contact jumps between 0.2 and 0.3 mm, the right one between -0.3 and -0.2 mm
     st = static_loads(s1002_table, WEIGHT, E_STAR)
     out = np.zeros(st.shape[0] - 1, dtype=bool)
@@ -243,6 +253,14 @@ def test_node_slopes_do_not_difference_across_a_contact_jump(s1002_table):
     mid = s1002_table.y_start + s1002_table.y_step * (np.arange(out.size) + 0.5)
     near = np.abs(mid) < 1e-3
     assert sorted(np.round(mid[near & out] * 1e3, 6)) == [-0.25, 0.25]
+    # the valid range's edge nodes (±6.2 mm) take their slopes from inside: 0.324 against 0.301 at ±6.1 mm
+    # (a central difference into the unsolved node at ±6.3 mm gave ∓38.6)
+    lo, hi = valid_range(s1002_table, st)
+    y = s1002_table.y_start + s1002_table.y_step * np.arange(st.shape[0])
+    for edge, inner in ((hi, hi - s1002_table.y_step), (lo, lo + s1002_table.y_step)):
+        ke, ki = (int(np.argmin(np.abs(y - v))) for v in (edge, inner))
+        for field in (R.S_DZ, R.S_DROLL):
+            assert 0.5 < st[ke, field] / st[ki, field] < 2.0, (edge, field, st[ke, field], st[ki, field])
 
 
 def _quasi_static_elastic(system, y, psi, speed, weight, table):
