@@ -95,7 +95,9 @@ class _SolveTimer:
     """CPU seconds spent inside ``solve_rk44`` (Exudyn's SolveDynamic with every user function) during a
     ``with`` block: the rest of a ``simulate`` call is the build and the result assembly."""
 
-    MODULES = ("railwear.dynamics.simulate", "railwear.dynamics.reduced")
+    # solve_recorded (railwear/dynamics/rk44.py), which the wheelset, the reduced wheelset and the vehicle share,
+    # calls solve_rk44 through its own module: one patch there times them all
+    MODULES = ("railwear.dynamics.rk44",)
 
     def __enter__(self):
         import importlib

@@ -98,7 +98,7 @@ def _measure(m, table, curve, step_flag):
     for a shorter run (0.1 s, as before 2026-12-17) ends its irregularity sample after the first metres:
     at the final state most wheels came out unloaded (3 loaded patches instead of ≈ 10), and a recording
     call cost 40 µs instead of 96 µs, so the per-call split did not add up to the run."""
-    import railwear.vehicle.simulate as vsim
+    import railwear.dynamics.rk44 as vsim  # solve_recorded calls solve_rk44 through this module
 
     solve_cpu = [0.0]
     real_solve = vsim.solve_rk44
@@ -220,7 +220,7 @@ def _recorder_ab(models, table, curve, n):
     """The two recorder paths of railwear/vehicle/simulate.py alternated ``n`` times in this process (the
     same process and minute: the shared machine's drift cancels): ``_Recorder.reevaluate = True`` (one
     recording kernel call and the row's numpy per output row, as before 2026-12-17) against the tap."""
-    import railwear.vehicle.simulate as vsim
+    import railwear.dynamics.rk44 as vsim  # solve_recorded calls solve_rk44 through this module
 
     print(f"recorder A/B, {n} alternations of {DURATION:g} s runs (CPU s; least, and the median of the pairwise "
           "ratios re-evaluating / tap)")
