@@ -21,12 +21,13 @@ from railwear.geometry._layout import NFIELD
 
 from . import _kernels as K
 from . import _reduced_kernels as R
-from ._reduced_static import interval_jumps
 from .deposit_spec import activate_ledger, deposit_quadrature
 from .inputs import (build_table, check_model, check_table, dual_lengths, profile_nodes, static_state,
                      wear_law_params, wheel_rail_profiles)
 from .irregularity import sample_irregularity
 from .result import EnergyBalance, SimulationError, SimulationResult, fail_non_finite
+from .reduced_constraints import (GRAVITY_MODE_AMPLITUDE_M, KEY, STATIC_VALID_RESIDUAL, node_slopes,  # noqa: F401
+                                  reduced_mode_rates, static_loads, valid_range)
 from .rk44 import solve_recorded
 from .step_guard import StepRateModel, check_step_growth, guarded_message, step_rate_model
 from .stepsize import (DEFAULT_SAFETY, RK4_STABILITY_RADIUS, STEP_COUNT_SLACK, StepChoice, choose_time_step,
@@ -35,7 +36,6 @@ from .system import (GRAVITY, NO_IRREGULARITY, STATE_SPEED_TOLERANCE, TRACK_AHEA
                      TRACK_BEHIND_M, SimulationState, _rotation_matrix, _rotation_vector, track_at_start)
 
 WHEELSET_MODELS = ("elastic", "reduced")
-KEY = "[simulation].wheelset_model"
 # FASTSIM passes per force call: warm-started spin and side loads, then 3 Newton + load-transfer updates
 # (residual spin work ~1e-5 of the towing energy on the nominal case; 2 passes: 1e-2)
 DEFAULT_SPIN_PASSES = 4
@@ -43,11 +43,6 @@ WORK_SIZE_R = 32  # scratch floats of the reduced kernel (work[0:30]; work[24], 
 # the kernel's state between calls in its argument tuple (buffers["args"], built in build_reduced): work (the
 # warm starts), patch states, patch work, active slots; kept across a run's final row (solve_reduced)
 WARM_ARGS = slice(9, 13)
-# amplitude of the gravitational-stiffness secant [m]: EN 15302's 3 mm reference amplitude (the tread; on
-# the flange the constraint is a wall the reduced model does not claim to resolve, docs/dynamics.md)
-GRAVITY_MODE_AMPLITUDE_M = 3.0e-3
-# modes of the elastic wheelset that the reduced model does not have (railwear.dynamics.stepsize)
-_ELIMINATED = ("spin (longitudinal creep)", "longitudinal creep", "vertical Hertz", "roll Hertz")
 _PATCH_FIELDS = {
     "normal_force": K.O_N, "creep_force_x": K.O_FX, "creep_force_y": K.O_FY, "spin_moment": K.O_MZ,
     "xi": K.O_XI, "eta": K.O_ETA, "phi": K.O_PHI, "contact_wheel_y": K.O_WHEEL_Y,
@@ -56,7 +51,6 @@ _PATCH_FIELDS = {
 }
 WINDOW_TIME_SLACK_S = 1e-12  # [s] as railwear.dynamics.simulate
 _TINY_ENERGY_J = 1e-300
-STATIC_VALID_RESIDUAL = 1e-6  # relative residual of a table node's static balance that counts as solved
 
 
 def check_wheelset_model(model) -> str:
@@ -71,126 +65,6 @@ def check_wheelset_model(model) -> str:
         raise ValueError(f"{KEY} = 'reduced' is available for the single wheelset only; [vehicle] kind = "
                          f"{vehicle.kind!r} runs the elastic model (set {KEY} = 'elastic' or remove it)")
     return value
-
-
-def static_loads(table, weight: float, e_star: float) -> np.ndarray:
-    """(ny, NSTAT) static Hertz equilibrium at every node of the packed table (fields R.S_*): the
-    constraint functions z_c(y), φ_c(y) with their node slopes (``node_slopes``), the normal loads and
-    semi-axes of the four patch slots, and the potential U of the lateral motion with its node slopes.
-
-    The lateral force is that of the static normal contact forces, F_y = Σ N n_y, at every node: what the
-    elastic wheelset feels once its height and roll have settled (it applies N n, docs/dynamics.md). U is
-    -∫ F_y dy by the trapezoid rule from the centre node, where it equals the static energy
-    W z_c + Σ (2/5) N δ; so the kernel's cubic Hermite interpolation of U with the node slopes -F_y gives
-    exactly the linear interpolation of F_y between nodes. The static energy itself is not a potential of
-    F_y: the Hertz approach depends on the contact's curvatures, so where the contact point jumps the energy
-    jumps (by 0.9 J at y ≈ 0.25 mm on new S1002/60E1 1:40, a spurious well of the lateral motion), and
-    elsewhere its slope differs from -F_y by the curvatures' change (6-8 % at y = 0.4-0.7 mm).
-    """
-    out = np.zeros((np.asarray(table.data).shape[0], R.NSTAT))
-    R.static_loads_kernel(np.ascontiguousarray(table.roll, dtype=float),
-                          np.ascontiguousarray(table.elevation, dtype=float),
-                          np.ascontiguousarray(table.data, dtype=float), float(weight), float(e_star), out)
-    step = float(table.y_step)
-    jumps = np.zeros(max(out.shape[0] - 1, 0), dtype=bool)
-    interval_jumps(np.ascontiguousarray(table.data, dtype=float), out, jumps)
-    solved = out[:, R.S_RESIDUAL] < STATIC_VALID_RESIDUAL
-    out[:, R.S_DZ] = node_slopes(out[:, R.S_Z], step, jumps, solved)
-    out[:, R.S_DROLL] = node_slopes(out[:, R.S_ROLL], step, jumps, solved)
-    # U from the centre node outwards, so that nodes beyond the valid range (flange climb, where the static
-    # balance has no solution) do not reach the centre's values through the running sum's round-off
-    slope = out[:, R.S_DU]
-    k0 = int(np.argmin(np.abs(float(table.y_start) + step * np.arange(slope.size))))
-    work = 0.5 * step * (slope[1:] + slope[:-1])  # ∫ of the linear F_y over each interval, negated
-    u = np.empty(slope.size)
-    u[k0] = out[k0, R.S_U]
-    u[k0 + 1:] = u[k0] + np.cumsum(work[k0:])
-    u[:k0] = u[k0] - np.cumsum(work[:k0][::-1])[::-1]
-    out[:, R.S_U] = u
-    return out
-
-
-def node_slopes(values, step: float, jumps, solved=None) -> np.ndarray:
-    """Slopes of node values (n,) with spacing ``step`` [m] that do not difference across a single contact
-    jump nor into a node whose static balance is not solved: central differences; one-sided where exactly
-    one of the node's two intervals has ``jumps`` (n - 1,) True, or where one of them reaches a node with
-    ``solved`` (n,) False (default: all solved); zero where neither interval is usable.
-
-    Where the contact point jumps, the static Hertz approach jumps with it (z_c by 14 µm at y ≈ 0.25 mm on
-    new S1002/60E1 1:40), and a difference across it would be a spurious slope of the constraint; the
-    constraint's own jump is left to the cubic Hermite interpolation over that interval. A node between
-    two jump intervals keeps the central difference: on worn, conformal profiles the contact point moves by
-    more than the jump threshold between nodes in whole runs of smooth z_c (39 such intervals inside
-    ±6.2 mm on the elastic model's S1002 after 20,000 km), where a zero slope would be wrong. Beyond the
-    valid range (deep flange contact) the static balance has no solution; a difference into such a node gave
-    the last valid node a slope of -28 (z_c) and -43 rad/m (φ_c) against 0.37 and 0.40 on its inner side (S1002
-    worn by the reduced model to 34,180 km), which drove a run out of the table."""
-    values = np.asarray(values, dtype=float)
-    jumps = np.asarray(jumps, dtype=bool)
-    n = values.size
-    if jumps.shape != (max(n - 1, 0),):
-        raise ValueError(f"jumps: expected {max(n - 1, 0)} interval flags, got shape {jumps.shape}")
-    solved = np.ones(n, dtype=bool) if solved is None else np.asarray(solved, dtype=bool)
-    if solved.shape != (n,):
-        raise ValueError(f"solved: expected {n} node flags, got shape {solved.shape}")
-    out = np.zeros(n)
-    if n < 2:
-        return out
-    d = np.diff(values) / step
-    usable = solved[:-1] & solved[1:]
-    # each node's left and right interval (none beyond the ends): its slope, whether usable, whether it jumps
-    dl, dr = np.concatenate(([0.0], d)), np.concatenate((d, [0.0]))
-    ul, ur = np.concatenate(([False], usable)), np.concatenate((usable, [False]))
-    jl, jr = np.concatenate(([False], jumps)), np.concatenate((jumps, [False]))
-    both = ul & ur
-    central = both & (jl == jr)
-    out[central] = 0.5 * (dl[central] + dr[central])
-    take_left = (ul & ~ur) | (both & jr & ~jl)
-    take_right = (ur & ~ul) | (both & jl & ~jr)
-    out[take_left] = dl[take_left]
-    out[take_right] = dr[take_right]
-    return out
-
-
-def valid_range(table, stat) -> tuple[float, float]:
-    """The lateral range [m] around y = 0 where the static balance has a solution with both wheels loaded
-    (relative residual < STATIC_VALID_RESIDUAL): beyond it (deep flange contact, where the flange's normal
-    force tips the wheelset over the tread of the other wheel without a lateral reaction) the reduced model
-    does not apply; a run reaching it ends with status "left_table_range" and says so."""
-    y = float(table.y_start) + float(table.y_step) * np.arange(stat.shape[0])
-    ok = stat[:, R.S_RESIDUAL] < STATIC_VALID_RESIDUAL
-    k0 = int(np.argmin(np.abs(y)))
-    if not ok[k0]:
-        raise ValueError(f"table: the static balance of the centred wheelset has no solution with both wheels "
-                         f"loaded (residual {stat[k0, R.S_RESIDUAL]:.3g}); {KEY} = 'reduced' cannot run on it")
-    lo = k0
-    while lo > 0 and ok[lo - 1]:
-        lo -= 1
-    hi = k0
-    while hi < len(y) - 1 and ok[hi + 1]:
-        hi += 1
-    return float(y[lo]), float(y[hi])
-
-
-def reduced_mode_rates(rates: dict, *, mass, stat, y_start, y_step) -> dict:
-    """The elastic model's mode rates without the modes the constraints remove, plus the gravitational
-    stiffness of the lateral potential U(y): ω = sqrt(k / m) with k the secant stiffness of the normal
-    contacts' lateral force over ±GRAVITY_MODE_AMPLITUDE_M, k = (dU/dy(a) - dU/dy(-a)) / (2a) (a secant: the
-    contact jumps make the node-to-node stiffness a series of steps, not a stiffness an oscillation sees).
-    ``stat`` is ``static_loads`` of the table whose first node is at ``y_start`` [m] (spacing ``y_step``);
-    ``mass`` [kg]. Until 2026-12-18 the stiffness was W times the curvature of z_c, read from a grid that
-    started at the valid range's edge instead of the table's first node (5.8 mm off on S1002/60E1: 211 rad/s,
-    30.7 rad/s read at the right nodes; from the lateral force 29.0 rad/s). The nominal model's step is set by
-    its yaw spring, 237 rad/s, either way."""
-    out = {k: v for k, v in rates.items() if k not in _ELIMINATED}
-    y = y_start + y_step * np.arange(stat.shape[0])
-    a = GRAVITY_MODE_AMPLITUDE_M
-    if y[0] <= -a and a <= y[-1]:
-        du = np.interp([-a, a], y, stat[:, R.S_DU])
-        k = (du[1] - du[0]) / (2.0 * a)
-        if k > 0:
-            out["gravitational stiffness"] = math.sqrt(k / mass)
-    return out
 
 
 def reduced_time_step(rates: dict, output_interval: float, *, safety: float = DEFAULT_SAFETY) -> StepChoice:

@@ -17,6 +17,7 @@ import pytest
 
 from railwear.geometry._layout import (ANGLE, CURV_A, CURV_B, GAP, NFIELD, NO_CONTACT_GAP, POS_Y, POS_Z,
                                        RADIUS, RAIL_Y, SIDE_SIGN, WHEEL_S, WHEEL_Y, X_PER_YAW)
+from railwear.dynamics.inputs import build_table, wheel_rail_profiles
 from railwear.model import model_from_dict
 from railwear.profiles import Profile
 
@@ -87,3 +88,11 @@ def model_factory():
 @pytest.fixture
 def cone():
     return cone_kwargs
+
+
+@pytest.fixture(scope="module")
+def s1002_table():
+    """The packed contact table of make_model()'s wheelset: new S1002 on 60E1 1:40, 241 nodes in ±12 mm."""
+    m = make_model()
+    w, r = wheel_rail_profiles(m)
+    return build_table(m, w, r)[0]
