@@ -19,7 +19,7 @@ so each patch has a creepage column (ξ_k, η_k, φ_k) per u_k and the creepages
 come from the static vertical force and roll-moment balance under the weight W at every table node
 (``static_loads_kernel``) and set the Hertz patches; their lateral component acts on y through the
 potential U(y_r) = -∫ F_y dy (F_y = Σ N n_y at the nodes: the gravitational stiffness, as the elastic
-model's settled normal forces give it; railwear.dynamics.reduced.static_loads), the weight on the track's
+model's settled normal forces give it; railwear.dynamics.reduced_constraints.static_loads), the weight on the track's
 height through W z_i(x). The towing force keeps u_0 = V: P_tow = -Q_0 V. Energy:
 P_tow = Σ P_patch + dampers + d/dt(½ m ẏ² + ½ I ψ̇² + ½ k_y y² + ½ k_ψ ψ² + W z_i + U), with a residual
 Q_Ω Ω of the spin solve booked apart (it is the solve's error, not physics).

@@ -20,12 +20,13 @@ S_Z = 12  # axle height z_c = rigid elevation + static Hertz Δz [m]
 S_ROLL = 13  # roll φ_c = rigid roll + static Δφ [rad]
 S_RESIDUAL = 14  # relative residual of the static balance [-]
 S_PEN = 15  # static penetrations of the 4 patches [m]
-S_DZ = 19  # node slopes dz_c/dy [-] and dφ_c/dy [rad/m] (differences that do not cross a contact jump,
-S_DROLL = 20  # railwear.dynamics.reduced.static_loads; the cubic Hermite interpolation of z_c, φ_c uses them)
+S_DZ = 19  # node slopes dz_c/dy [-] and dφ_c/dy [rad/m] (differences that do not cross a contact jump:
+S_DROLL = 20  # reduced_constraints.static_loads; the cubic Hermite interpolation of z_c, φ_c uses them)
 S_U = 21  # potential of the constrained lateral motion [J]: static_loads_kernel writes the static energy
-#           W z_c + Σ (2/5) N δ (weight + Hertz springs at the equilibrium); railwear.dynamics.reduced.static_loads
-#           replaces it by -∫ F_y dy over the nodes, anchored at the centre node's static energy (the kernel's
-#           own S_U and S_DU are not a potential and its slope: use static_loads, not the kernel alone)
+#           W z_c + Σ (2/5) N δ (weight + Hertz springs at the equilibrium); static_loads of
+#           railwear.dynamics.reduced_constraints replaces it by -∫ F_y dy over the nodes, anchored at the
+#           centre node's static energy (the kernel's own S_U and S_DU are not a potential and its slope:
+#           use static_loads, not the kernel alone)
 S_DU = 22  # node slope dU/dy = -F_y [N], F_y = Σ N n_y the lateral force of the static normal contact forces
 NSTAT = 23
 
@@ -105,7 +106,7 @@ def static_loads_kernel(roll_tab, elev_tab, data, weight, e_star, out):
     Σ N (POS_Y n_z - POS_Z n_y) = 0 (creep forces neglected, as railwear.dynamics.inputs.static_state).
     Also the lateral force of those normal forces, S_DU = -Σ N n_y, and the static energy in S_U; the node
     slopes S_DZ, S_DROLL and the potential S_U of the lateral motion are the wrapper's
-    (railwear.dynamics.reduced.static_loads).
+    (railwear.dynamics.reduced_constraints.static_loads).
     """
     tmp = np.zeros(5)
     for k in range(data.shape[0]):

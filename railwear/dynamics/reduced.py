@@ -4,10 +4,11 @@ The paper's simplification (Frischmuth, section 6.3.1; kernels and equations in
 railwear.dynamics._reduced_kernels): lateral shift y and yaw ψ are the two ODE2 coordinates of one
 ``NodeGenericODE2``; one ``ObjectGenericODE2`` with the diagonal mass matrix diag(m, I_z) whose force user
 function calls the jitted kernel. Elevation and roll follow y from the contact table at the static Hertz
-approach (``static_loads``), the normal loads come from the static vertical balance, the spin is
-quasi-static, the forward speed is prescribed. The stiff vertical/roll Hertz and axle-spin modes are
-gone, so the RK44 step follows from the lateral and yaw creep modes (``reduced_mode_rates``). The line
-energy / line wear deposit and the energy check are those of the elastic model (docs/dynamics.md).
+approach (``reduced_constraints.static_loads``), the normal loads come from the static vertical balance,
+the spin is quasi-static, the forward speed is prescribed. The stiff vertical/roll Hertz and axle-spin
+modes are gone, so the RK44 step follows from the lateral and yaw creep modes
+(``reduced_constraints.reduced_mode_rates``). The line energy / line wear deposit and the energy check
+are those of the elastic model (docs/dynamics.md).
 """
 
 from __future__ import annotations
