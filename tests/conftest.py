@@ -30,22 +30,52 @@ def shared_data() -> Path:
 EXAMPLES = REPO / "examples"
 
 
+def _module_from_path(path: Path, name: str):
+    """The module of the file ``path``, imported under ``name`` (the tests, examples and benchmarks are not
+    packages, and several test folders share the file name conftest.py)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture
+def load_module():
+    """``load(path, name)``: a file imported by path under a name of its own (``_module_from_path``)."""
+    return _module_from_path
+
+
 @pytest.fixture
 def load_example():
     """A function that imports ``examples/<name>.py`` by path and returns the module.
 
     Every example has ``main(out_dir, quick=False)``; the tests run its quick form.
     """
-    import importlib.util
 
     def load(name: str):
         path = EXAMPLES / (name if name.endswith(".py") else name + ".py")
-        spec = importlib.util.spec_from_file_location("example_" + path.stem, path)
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        return module
+        return _module_from_path(path, "example_" + path.stem)
 
     return load
+
+
+@pytest.fixture
+def counted_rk44_solves(monkeypatch):
+    """The settings of every ``railwear.dynamics.rk44.solve_rk44`` call during the test, in a list (the one
+    solve that every built system goes through; the benchmarks time it there)."""
+    import railwear.dynamics.rk44 as rk44
+
+    calls = []
+    real = rk44.solve_rk44
+
+    def counting(*a, **kw):
+        calls.append(a[1])
+        return real(*a, **kw)
+
+    monkeypatch.setattr(rk44, "solve_rk44", counting)
+    return calls
 
 
 class RunStopped(Exception):

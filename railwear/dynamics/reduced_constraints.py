@@ -39,6 +39,12 @@ def static_loads(table, weight: float, e_star: float) -> np.ndarray:
     lateral motion), and elsewhere its slope differs from -F_y by the curvatures' change (6-8 % at
     y = 0.4-0.7 mm).
     """
+    for name, value in (("weight", weight), ("e_star", e_star), ("table.y_step", getattr(table, "y_step", None))):
+        if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value) and value > 0.0):
+            raise ValueError(f"{name}: expected a finite positive number, got {value!r}")
+    if np.asarray(table.data).ndim != 4 or np.asarray(table.data).shape[0] < 2:
+        raise ValueError(f"table.data: expected a packed contact table (ny >= 2, 2, 2, NFIELD), got shape "
+                         f"{np.asarray(table.data).shape}")
     out = np.zeros((np.asarray(table.data).shape[0], R.NSTAT))
     R.static_loads_kernel(np.ascontiguousarray(table.roll, dtype=float),
                           np.ascontiguousarray(table.elevation, dtype=float),
@@ -80,6 +86,8 @@ def node_slopes(values, step: float, jumps, solved=None) -> np.ndarray:
     the unsolved node gave it dz_c/dy = -28 and dφ_c/dy = -43 rad/m, against 0.37 and 0.40 on its inner
     side, which drove a run out of the table (cb49ae3).
     """
+    if not (isinstance(step, (int, float, np.floating)) and math.isfinite(step) and step > 0.0):
+        raise ValueError(f"step: expected a finite positive node spacing [m], got {step!r}")
     values = np.asarray(values, dtype=float)
     jumps = np.asarray(jumps)
     n = values.size

@@ -111,3 +111,18 @@ def test_node_slopes_do_not_difference_across_a_contact_jump(s1002_table):
         ke, ki = (int(np.argmin(np.abs(y - v))) for v in (edge, inner))
         for field in (R.S_DZ, R.S_DROLL):
             assert 0.5 < st[ke, field] / st[ki, field] < 2.0, (edge, field, st[ke, field], st[ki, field])
+
+
+def test_bad_input_names_the_argument(s1002_table):
+    import types
+
+    for kw, name in (({"weight": 0.0}, "weight"), ({"weight": float("nan")}, "weight"), ({"e_star": -1.0}, "e_star")):
+        args = {"weight": WEIGHT, "e_star": E_STAR, **kw}
+        with pytest.raises(ValueError, match=name):
+            static_loads(s1002_table, args["weight"], args["e_star"])
+    flat = types.SimpleNamespace(**{**vars(s1002_table), "y_step": 0.0})  # a table whose nodes coincide
+    with pytest.raises(ValueError, match="table.y_step"):
+        static_loads(flat, WEIGHT, E_STAR)
+    with pytest.raises(ValueError, match="step"):
+        node_slopes(np.zeros(3), 0.0, np.zeros(2, dtype=bool))
+

@@ -99,3 +99,10 @@ def test_vehicle_chunks_continue_seamlessly(vehicle_factory, s1002_table):
                                rtol=1e-6, atol=1e-9 * whole.line_energy_wheelsets.max())
     with pytest.raises(ValueError, match="state"):
         simulate_vehicle(vehicle_factory("car"), 0.05, table=s1002_table, state=a.final_state)
+
+
+def test_the_vehicle_solves_through_rk44(vehicle_factory, s1002_table, counted_rk44_solves):
+    # the one solve benchmarks/bench_vehicle.py times (tests/dynamics/test_rk44.py: the wheelsets)
+    r = simulate_vehicle(vehicle_factory(kind="bogie"), 0.02, table=s1002_table)
+    assert r.status == "ok"
+    assert len(counted_rk44_solves) == 1
