@@ -138,7 +138,30 @@ def second_minimum(gap, i0, prominence, max_gap, min_sep):
 # 1.5 |dZ|/du + |dz_k| + |dz_k+1|: 6f(1-f) <= 1.5, |3f^2-4f+1| <= 1, |3f^2-2f| <= 1 on f in [0, 1]). The kept
 # points are evaluated in index order with side_height's own arithmetic, so the maximum, the bisection's
 # decisions and the table are the same bit for bit (tests/geometry/test_search.py).
+# That bound lets every point move by its own (G_i + 1) R_i, about 0.5 m/rad, though neighbouring points move
+# almost together; so it kept 600 of 3,069 points ten depths down. A second, relative bound drops a point j that
+# cannot overtake the current maximum point *: D = need_j - need_* has
+#     dD/dphi = -sigma [Z'(u_j) a_j - Z'(u_*) a_*] - (yt_j - yt_*),   a_i = z_i - z_centre,
+# (d u_i/dphi = -sigma a_i, d z_i/dphi = yt_i - y_centre for the roll about the centre), and
+# Z'_j a_j - Z'_* a_* = (Z'_j - Z'_*) a_j + Z'_* (a_j - a_*), so
+#     |dD/dphi| <= (max Z' - min Z') R_j + (G_* + 1) rho_j*,
+# rho_j* >= the points' distance (rigid: |a_j - a_*| and |yt_j - yt_*| never exceed it), the range of Z' over
+# the cells both points can reach (rail_bounds: the Hermite derivative's extremes per cell). Where the rail is
+# smooth between the two points (the tread) this is ~20x tighter. It is used only where both points' reach
+# stays on the rail table (Z' is defined along the whole path), and a point is dropped only when both bounds
+# allow it, so the kept lists can only be smaller; the maxima and decisions stay bit for bit.
 NEED_MARGIN = 1e-11  # [m] added to every bound: far above the rounding of a need (~1e-15 m for |z| ~ 1 m)
+SLOPE_PAD = 1e-9  # relative (and absolute) widening of a cell's slope range: far above its rounding (~1e-15)
+# The runs of a block: BLOCK_POINTS consecutive wheel points (0.8 mm of arc at the search's 50 µm) are bounded as a
+# whole where at least MIN_GROUP of them are still kept. A block's row of ``blocks`` (wheel_blocks in search.py):
+B_YY, B_ZZ = 0, 1  # the centre of its bounding box in the kernel's wheel frame, sigma (b0 + wy) and -(r_nom + wz) [m]
+B_EY, B_EZ = 2, 3  # the box's half extents [m]
+B_RMAX = 4  # the largest distance of its points from the roll centre [m]
+B_WY, B_WZ = 5, 6  # the box's centre in the wheel's own coordinates wy, wz [m]
+NBLOCK = 7
+NRAIL_BOUNDS = 4  # the range tables of a rail (rail_bounds)
+BLOCK_POINTS = 16
+MIN_GROUP = 8
 
 
 @numba.njit(cache=True)
@@ -168,6 +191,53 @@ def build_range_max(levels, lg):
 
 
 @numba.njit(cache=True)
+def cell_slope_range(zr, dzr, du, out_max, out_neg_min):
+    """Per rail-table cell k the largest dZ/du (out_max) and minus the least (out_neg_min) of the cubic Hermite
+    on it: p'(f) = A f^2 + B f + m_k with A = -6d + 3m_k + 3m_k+1, B = 6d - 4m_k - 2m_k+1, d = (zr[k+1] - zr[k])/du,
+    at f = 0, 1 and its vertex, widened by SLOPE_PAD relative (rounding)."""
+    for k in range(zr.shape[0] - 1):
+        m0 = dzr[k]
+        m1 = dzr[k + 1]
+        d = (zr[k + 1] - zr[k]) / du
+        a = -6.0 * d + 3.0 * m0 + 3.0 * m1
+        b = 6.0 * d - 4.0 * m0 - 2.0 * m1
+        hi = max(m0, m1)
+        lo = min(m0, m1)
+        if a != 0.0:
+            f = -b / (2.0 * a)
+            if 0.0 < f < 1.0:
+                v = (a * f + b) * f + m0
+                hi = max(hi, v)
+                lo = min(lo, v)
+        pad = SLOPE_PAD * (abs(d) + abs(m0) + abs(m1)) + SLOPE_PAD
+        out_max[k] = hi + pad
+        out_neg_min[k] = pad - lo
+
+
+@numba.njit(cache=True)
+def cell_height_bounds(zr, dzr, du, out):
+    """Per rail-table cell k a bound of the cubic Hermite's height on it: max(zr[k], zr[k+1]) +
+    4/27 du (|dzr[k]| + |dzr[k+1]|) (the value basis functions are >= 0 and sum to 1; the slope ones, f (1-f)^2 and
+    -f^2 (1-f), are at most 4/27 in size on [0, 1]), widened by SLOPE_PAD relative."""
+    for k in range(zr.shape[0] - 1):
+        top = max(zr[k], zr[k + 1])
+        bulge = 4.0 / 27.0 * du * (abs(dzr[k]) + abs(dzr[k + 1]))
+        out[k] = top + bulge + SLOPE_PAD * (abs(top) + bulge)
+
+
+@numba.njit(cache=True)
+def rail_bounds(zr, dzr, du, levels, lg):
+    """The range-maximum tables (NRAIL_BOUNDS, L, nu - 1) of one rail that candidate_height bounds with: [0] of
+    |dZ/du| (cell_slope_bounds), [1] of the largest dZ/du and [2] of minus the least (cell_slope_range), [3] of
+    the height (cell_height_bounds); lg (nu,) the floor(log2) table."""
+    cell_slope_bounds(zr, dzr, du, levels[0, 0])
+    cell_slope_range(zr, dzr, du, levels[1, 0], levels[2, 0])
+    cell_height_bounds(zr, dzr, du, levels[3, 0])
+    for t in range(NRAIL_BOUNDS):
+        build_range_max(levels[t], lg)
+
+
+@numba.njit(cache=True)
 def _range_max(levels, lg, a, b):
     """max(values[a .. b]) from the sparse table (a <= b)."""
     l = lg[b - a + 1]
@@ -176,65 +246,183 @@ def _range_max(levels, lg, a, b):
     return x if x > y else y
 
 
+@numba.njit(cache=True, inline="always")
+def _point_need(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, i):
+    """need of wheel point i at the roll (c, s) = (cos, sin): side_height's arithmetic; returns (need, u)."""
+    yy = sigma * (b0 + wy[i])
+    zz = -(r_nom + wz[i])
+    yt = yy * c - (zz + pivot) * s + y
+    zt = yy * s + (zz + pivot) * c - pivot
+    u = sigma * yt
+    zrail = _rail_height(u, u0, du, zr, dzr)
+    if zrail <= -INF:
+        return -INF, u
+    return zrail - zt, u
+
+
+@numba.njit(cache=True, inline="always")
+def _cells(lo, hi, u0, inv_du, n):
+    """Rail-table cells (first, last) that hold [lo, hi] (inv_du = 1/du; one more cell either side covers the
+    rounding of the product)."""
+    ka = int((lo - u0) * inv_du) - 1
+    kb = int((hi - u0) * inv_du) + 1
+    return min(max(ka, 0), n - 2), min(max(kb, 0), n - 2)
+
+
+@numba.njit(cache=True)
+def _evaluate_runs(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand, ncand, levels, lg, need, upos,
+                   blocks, gscr):
+    """The maximum need over cand[:ncand] at the roll (c, s) = (cos, sin), the same number as side_height's over
+    those points: a run of at least MIN_GROUP points of one block whose block bound lies below the exact need of
+    another run's middle point is not evaluated (gscr[0] at the run's start: its bound, -INF where the run lies off
+    the rail table; gscr[1], gscr[2]: the rotated block's centre u and half extent in u); every other point in
+    index order, its need and u into need, upos. Returns (best, its position in cand (-1: none on the table), the
+    lower bound the runs were culled against)."""
+    n = zr.shape[0]
+    u_end = u0 + (n - 1) * du
+    inv_du = 1.0 / du
+    best = -INF
+    istar = -1
+    # 1. the runs of one block: the block's bound of the need (INF: evaluate) and a lower bound of the maximum
+    ac = abs(c)
+    as_ = abs(s)
+    best_lo = -INF
+    j = 0
+    while j < ncand:
+        b = cand[j] // BLOCK_POINTS
+        k = j + 1
+        while k < ncand and cand[k] // BLOCK_POINTS == b:
+            k += 1
+        ub = INF
+        if k - j >= MIN_GROUP:
+            yy = blocks[b, B_YY]
+            zp = blocks[b, B_ZZ] + pivot
+            uc = sigma * (yy * c - zp * s + y)
+            ztc = yy * s + zp * c - pivot
+            eu = blocks[b, B_EY] * ac + blocks[b, B_EZ] * as_  # the rotated box's extents
+            ez = blocks[b, B_EY] * as_ + blocks[b, B_EZ] * ac
+            gscr[1, j] = uc
+            gscr[2, j] = eu
+            if uc - eu >= u0 and uc + eu <= u_end:
+                ka, kb = _cells(uc - eu, uc + eu, u0, inv_du, n)
+                ub = _range_max(levels[3], lg, ka, kb) - (ztc - ez) + NEED_MARGIN
+                nd, _ = _point_need(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand[(j + k) // 2])
+                if nd > best_lo:
+                    best_lo = nd
+            elif uc + eu < u0 - NEED_MARGIN or uc - eu > u_end + NEED_MARGIN:
+                ub = -INF  # the whole run lies off the rail table: every need is -INF
+        gscr[0, j] = ub
+        j = k
+    # 2. every run that may hold the maximum, point by point, in index order (so istar is the plain one's)
+    j = 0
+    while j < ncand:
+        b = cand[j] // BLOCK_POINTS
+        k = j + 1
+        while k < ncand and cand[k] // BLOCK_POINTS == b:
+            k += 1
+        if gscr[0, j] >= best_lo and gscr[0, j] > -INF:
+            for jj in range(j, k):
+                nd, upos[jj] = _point_need(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand[jj])
+                need[jj] = nd
+                if nd > best:
+                    best = nd
+                    istar = jj
+        j = k
+    return best, istar, best_lo
+
+
 @numba.njit(cache=True)
 def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand, ncand, radius, levels, lg,
-                     reach, need, upos):
+                     reach, need, upos, blocks, gscr):
     """side_height over the kept points cand[:ncand] (index order, the same arithmetic), then the points
     that cannot hold the maximum anywhere within ``reach`` [rad] of phi are dropped from cand.
-    Returns (h, new ncand)."""
+
+    With ``reach`` < INF (the pruned bisection) a run of at least MIN_GROUP kept points of one block of
+    BLOCK_POINTS wheel points (``blocks`` (nb, NBLOCK), wheel_blocks) is first bounded as a whole: where the
+    block's bound of the need lies below the exact need of another run's middle point, the run cannot hold the
+    maximum, is not evaluated point by point, and is kept or dropped as a whole by the same two bounds with the
+    block's extents. gscr (3, m) scratch. Returns (h, new ncand)."""
     c = np.cos(phi)
     s = np.sin(phi)
     best = -INF
     istar = -1
     n = zr.shape[0]
-    for j in range(ncand):
-        i = cand[j]
-        yy = sigma * (b0 + wy[i])
-        zz = -(r_nom + wz[i])
-        yt = yy * c - (zz + pivot) * s + y
-        zt = yy * s + (zz + pivot) * c - pivot
-        u = sigma * yt
-        upos[j] = u
-        zrail = _rail_height(u, u0, du, zr, dzr)
-        if zrail <= -INF:
-            need[j] = -INF
-            continue
-        nd = zrail - zt
-        need[j] = nd
-        if nd > best:
-            best = nd
-            istar = j
-    if istar < 0 or reach >= INF:  # nothing on the table yet, or the plain bisection: keep every point
-        return best, ncand
     u_end = u0 + (n - 1) * du
-    # the bound of the maximum from below: best(phi') >= need_star(phi') >= best - L_star |phi' - phi|
-    w = radius[cand[istar]] * reach
-    ka = int((upos[istar] - w - u0) / du)
-    kb = int((upos[istar] + w - u0) / du)
-    ka = min(max(ka, 0), n - 2)
-    kb = min(max(kb, 0), n - 2)
-    floor_best = best - (_range_max(levels, lg, ka, kb) + 1.0) * w - NEED_MARGIN
+    inv_du = 1.0 / du
+    if reach >= INF:  # the plain bisection, or a list kept whole: every point, nothing dropped
+        for j in range(ncand):
+            nd, upos[j] = _point_need(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand[j])
+            need[j] = nd
+            if nd > best:
+                best = nd
+                istar = j
+        return best, ncand
+    best, istar, best_lo = _evaluate_runs(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand, ncand,
+                                          levels, lg, need, upos, blocks, gscr)
+    if istar < 0:  # nothing on the table yet: keep every point
+        return best, ncand
+    # 3. the bound of the maximum from below: best(phi') >= need_star(phi') >= best - L_star |phi' - phi|
+    i_star = cand[istar]
+    w_star = radius[i_star] * reach
+    u_star = upos[istar]
+    ka, kb = _cells(u_star - w_star, u_star + w_star, u0, inv_du, n)
+    g_star = _range_max(levels[0], lg, ka, kb)
+    floor_best = best - (g_star + 1.0) * w_star - NEED_MARGIN
+    # the relative bound (see the comment above) needs the maximum point's reach on the table
+    relative = u_star - w_star >= u0 and u_star + w_star <= u_end
+    wy_star = wy[i_star]
+    wz_star = wz[i_star]
     kept = 0
-    for j in range(ncand):
-        i = cand[j]
-        w = radius[i] * reach
-        u = upos[j]
-        if need[j] <= -INF:  # off the table: kept while it can still reach the table
-            if u + w + NEED_MARGIN >= u0 and u - w - NEED_MARGIN <= u_end:
-                cand[kept] = i
-                kept += 1
+    j = 0
+    while j < ncand:
+        b = cand[j] // BLOCK_POINTS
+        k = j + 1
+        while k < ncand and cand[k] // BLOCK_POINTS == b:
+            k += 1
+        ub = gscr[0, j]
+        if ub < best_lo or ub <= -INF:  # a run not evaluated: kept or dropped whole, by the block's bounds
+            w = blocks[b, B_RMAX] * reach
+            lo = gscr[1, j] - gscr[2, j] - w
+            hi = gscr[1, j] + gscr[2, j] + w
+            if ub <= -INF:  # off the table: kept while it can still reach the table
+                keep = hi + NEED_MARGIN >= u0 and lo - NEED_MARGIN <= u_end
+            else:
+                ka, kb = _cells(lo, hi, u0, inv_du, n)
+                keep = ub + (_range_max(levels[0], lg, ka, kb) + 1.0) * w + NEED_MARGIN >= floor_best
+            if keep and ub > -INF and relative and lo >= u0 and hi <= u_end:
+                ka, kb = _cells(min(lo, u_star - w_star), max(hi, u_star + w_star), u0, inv_du, n)
+                spread = _range_max(levels[1], lg, ka, kb) + _range_max(levels[2], lg, ka, kb)
+                rho = (abs(blocks[b, B_WY] - wy_star) + abs(blocks[b, B_WZ] - wz_star) + blocks[b, B_EY]
+                       + blocks[b, B_EZ])
+                keep = ub + reach * (spread * blocks[b, B_RMAX] + (g_star + 1.0) * rho) + NEED_MARGIN >= best
+            if keep:
+                for jj in range(j, k):
+                    cand[kept] = cand[jj]
+                    kept += 1
+            j = k
             continue
-        if need[j] + w + NEED_MARGIN >= floor_best:  # kept whatever the rail's slope (saves the query)
+        for jj in range(j, k):
+            i = cand[jj]
+            w = radius[i] * reach
+            u = upos[jj]
+            if need[jj] <= -INF:  # off the table: kept while it can still reach the table
+                if u + w + NEED_MARGIN >= u0 and u - w - NEED_MARGIN <= u_end:
+                    cand[kept] = i
+                    kept += 1
+                continue
+            if need[jj] + w + NEED_MARGIN < floor_best:  # the absolute bound, first without the rail's slope ...
+                ka, kb = _cells(u - w, u + w, u0, inv_du, n)
+                if need[jj] + (_range_max(levels[0], lg, ka, kb) + 1.0) * w + NEED_MARGIN < floor_best:
+                    continue  # ... then with it: dropped
+            if relative and u - w >= u0 and u + w <= u_end:
+                ka, kb = _cells(min(u - w, u_star - w_star), max(u + w, u_star + w_star), u0, inv_du, n)
+                spread = _range_max(levels[1], lg, ka, kb) + _range_max(levels[2], lg, ka, kb)
+                rho = abs(wy[i] - wy_star) + abs(wz[i] - wz_star)
+                if need[jj] + reach * (spread * radius[i] + (g_star + 1.0) * rho) + NEED_MARGIN < best:
+                    continue  # cannot overtake the maximum point within the reach: dropped
             cand[kept] = i
             kept += 1
-            continue
-        ka = int((u - w - u0) / du)
-        kb = int((u + w - u0) / du)
-        ka = min(max(ka, 0), n - 2)
-        kb = min(max(kb, 0), n - 2)
-        if need[j] + (_range_max(levels, lg, ka, kb) + 1.0) * w + NEED_MARGIN >= floor_best:
-            cand[kept] = i
-            kept += 1
+        j = k
     return best, kept
 
 
@@ -292,28 +480,28 @@ def _containing(path, d, p, q):
 
 @numba.njit(cache=True)
 def _both(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, n0, n1, radius, levels, lg, reach, need,
-          upos):
+          upos, blocks, gscr):
     """candidate_height of both sides at phi on the candidate lists of depth d (n0, n1 entries; pruned in place
     for ``reach``). Returns (h_left, new n0, h_right, new n1)."""
     hl, n0 = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
-                              slots[d, 0], n0, radius[0], levels[0], lg, reach, need, upos)
+                              slots[d, 0], n0, radius[0], levels[0], lg, reach, need, upos, blocks[0], gscr)
     hr, n1 = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
-                              slots[d, 1], n1, radius[1], levels[1], lg, reach, need, upos)
+                              slots[d, 1], n1, radius[1], levels[1], lg, reach, need, upos, blocks[1], gscr)
     return hl, n0, hr, n1
 
 
 @numba.njit(cache=True)
 def _heights(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d, radius, levels, lg, need,
-             upos):
+             upos, blocks, gscr):
     """Both side heights at phi over the candidate lists of depth d (kept whole: valid within that cell)."""
     hl, _, hr, _ = _both(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, counts[d, 0],
-                         counts[d, 1], radius, levels, lg, INF, need, upos)
+                         counts[d, 1], radius, levels, lg, INF, need, upos, blocks, gscr)
     return hl, hr
 
 
 @numba.njit(cache=True)
 def _bisect(y, lo, hi, falling, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d,
-            radius, levels, lg, need, upos, prune):
+            radius, levels, lg, need, upos, blocks, gscr, prune):
     """The pruned bisection of h_left - h_right on [lo, hi] on the candidate lists of depth d (shrunk in place):
     ``falling`` True when the sign goes from > 0 at lo to <= 0 at hi. Returns (phi, h_left, h_right)."""
     nl = counts[d, 0]
@@ -322,7 +510,7 @@ def _bisect(y, lo, hi, falling, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, d
         mid = 0.5 * (lo + hi)
         reach = 0.5 * (hi - lo) if prune else INF
         hl, nl, hr, nr = _both(y, mid, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, nl, nr, radius,
-                               levels, lg, reach, need, upos)
+                               levels, lg, reach, need, upos, blocks, gscr)
         if (hl - hr > 0.0) == falling:
             lo = mid
         else:
@@ -330,13 +518,13 @@ def _bisect(y, lo, hi, falling, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, d
     phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
     reach = 0.5 * (hi - lo) if prune else INF
     hl, nl, hr, nr = _both(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, nl, nr, radius,
-                           levels, lg, reach, need, upos)
+                           levels, lg, reach, need, upos, blocks, gscr)
     return phi, hl, hr
 
 
 @numba.njit(cache=True)
 def _dip(y, a, m, b, sgn, g_m, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d, radius, levels,
-         lg, need, upos):
+         lg, need, upos, blocks, gscr):
     """Golden-section search on [a, b] for the least sgn * g (g = h_left - h_right), from the interior point m
     where it is below both ends, until g changes sign, the bracket is DIP_TOL wide or DIP_STEPS probes are spent.
     Candidate lists of depth d (valid on [a, b]). Returns (phi, g) of the least value found."""
@@ -349,7 +537,7 @@ def _dip(y, a, m, b, sgn, g_m, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot,
         else:
             x = m + GOLDEN * (b - m)
         h0, h1 = _heights(y, x, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d, radius, levels,
-                          lg, need, upos)
+                          lg, need, upos, blocks, gscr)
         fx = sgn * (h0 - h1)
         if fx < fm:
             if x < m:
@@ -368,13 +556,14 @@ def _dip(y, a, m, b, sgn, g_m, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot,
 
 @numba.njit(cache=True)
 def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, radius, levels, lg, slots,
-              counts, path, need, upos, prune):
+              counts, path, need, upos, blocks, gscr, prune):
     """Roll [rad] of the rigid rest position at shift y [m] and both side heights [m] there.
 
     The pruned (prune False: plain) bisection of h_left - h_right on [-phi_max, phi_max]; where its root fails the
     local test, the march for the root of least height (see the comment above). slots (D, 2, m) int64 and
     counts (D, 2) int64 hold the candidate lists of each bisection depth (the last depth is the march's
-    scratch), path (D, 2) the bisection's cells.
+    scratch), path (D, 2) the bisection's cells; blocks, levels, need, upos, gscr as candidate_height's. The
+    bracket's ends are evaluated over every point (by blocks when pruning: _evaluate_runs).
     Returns (status, phi, h_left, h_right, marched): status 0, 1 = the bracket holds no sign change, 2 = the
     candidate storage is too shallow for phi_tol; marched True where the local test failed.
     """
@@ -382,19 +571,31 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
     scratch = slots.shape[0] - 1
     lo = -phi_max
     hi = phi_max
-    hl, _ = side_height(y, lo, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot)
-    hr, _ = side_height(y, lo, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot)
-    flo = hl - hr
-    hl, _ = side_height(y, hi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot)
-    hr, _ = side_height(y, hi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot)
-    fhi = hl - hr
-    if not (flo >= 0.0 and fhi <= 0.0):
-        return 1, 0.0, 0.0, 0.0, False
     for i in range(m):
         slots[0, 0, i] = i
         slots[0, 1, i] = i
     counts[0, 0] = m
     counts[0, 1] = m
+    g_lo = 0.0  # h_left - h_right at both ends of the bracket
+    g_hi = 0.0
+    for e in range(2):
+        x = lo if e == 0 else hi
+        if prune:  # the same heights, with the runs of blocks that cannot hold the maximum left out
+            c = np.cos(x)
+            s = np.sin(x)
+            hl, _, _ = _evaluate_runs(y, c, s, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
+                                      pivot, slots[0, 0], m, levels[0], lg, need, upos, blocks[0], gscr)
+            hr, _, _ = _evaluate_runs(y, c, s, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
+                                      pivot, slots[0, 1], m, levels[1], lg, need, upos, blocks[1], gscr)
+        else:
+            hl, _ = side_height(y, x, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot)
+            hr, _ = side_height(y, x, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot)
+        if e == 0:
+            g_lo = hl - hr
+        else:
+            g_hi = hl - hr
+    if not (g_lo >= 0.0 and g_hi <= 0.0):
+        return 1, 0.0, 0.0, 0.0, False
     d = 0
     while hi - lo > phi_tol:  # the bisection, keeping each depth's candidate lists for the march
         if d + 1 >= scratch:
@@ -409,7 +610,7 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
             reach = INF  # keeps every point
         hl, counts[d, 0], hr, counts[d, 1] = _both(y, mid, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots,
                                                    d, counts[d, 0], counts[d, 1], radius, levels, lg, reach, need,
-                                                   upos)
+                                                   upos, blocks, gscr)
         if hl - hr > 0.0:
             lo = mid
         else:
@@ -420,7 +621,7 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
     phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
     reach = 0.5 * (hi - lo) if prune else INF
     hl, _, hr, _ = _both(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, counts[d, 0],
-                         counts[d, 1], radius, levels, lg, reach, need, upos)
+                         counts[d, 1], radius, levels, lg, reach, need, upos, blocks, gscr)
     if d == 0:
         return 0, phi, hl, hr, False
     best = max(hl, hr)
@@ -430,9 +631,9 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
     x_r = min(phi1 + LOCAL_STEP, phi_max)
     k = _containing(path, d, x_l, x_r)
     h0, h1 = _heights(y, x_l, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k, radius, levels,
-                      lg, need, upos)
+                      lg, need, upos, blocks, gscr)
     h2, h3 = _heights(y, x_r, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k, radius, levels,
-                      lg, need, upos)
+                      lg, need, upos, blocks, gscr)
     if max(h0, h1) > best + LOCAL_RISE and max(h2, h3) > best + LOCAL_RISE:
         return 0, phi, hl, hr, False
     # 2. the march to both ends of +-PHI_REST (or to the local test's point, where the root lies beyond)
@@ -457,7 +658,7 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
                 last = True
             k = _containing(path, d, min(x, x_prev), max(x, x_prev))
             hx0, hx1 = _heights(y, x, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k, radius,
-                                levels, lg, need, upos)
+                                levels, lg, need, upos, blocks, gscr)
             gx = hx0 - hx1
             n_roots = 0
             if (gx > 0.0) != (g_prev > 0.0):  # a sign change between the two: its root
@@ -471,7 +672,7 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
                 hi_d = max(x_pp, x)
                 k = _containing(path, d, lo_d, hi_d)
                 xs, gs = _dip(y, lo_d, x_prev, hi_d, 1.0 if g_prev > 0.0 else -1.0, g_prev, sigma, b0, r_nom, wy, wz,
-                              u0, du, zr, dzr, pivot, slots, counts, k, radius, levels, lg, need, upos)
+                              u0, du, zr, dzr, pivot, slots, counts, k, radius, levels, lg, need, upos, blocks, gscr)
                 if (gs > 0.0) != (g_prev > 0.0):
                     n_roots = 2
                     ra = lo_d
@@ -484,7 +685,7 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
                     g_ra = gs
                 _copy_slot(slots, counts, scratch, _containing(path, d, ra, rb))
                 r, hr0, hr1 = _bisect(y, ra, rb, g_ra > 0.0, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr,
-                                      pivot, slots, counts, scratch, radius, levels, lg, need, upos, prune)
+                                      pivot, slots, counts, scratch, radius, levels, lg, need, upos, blocks, gscr, prune)
                 if max(hr0, hr1) < best - HEIGHT_GAIN:
                     best = max(hr0, hr1)
                     phi = r
@@ -501,7 +702,7 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
 @numba.njit(cache=True)
 def contact_search(y_grid, roll_mode, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr,
                    prominence, max_gap, min_sep, out_rigid, out_index, out_frac, out_gap, work,
-                   radius, levels, lg, slots, counts, path, need, upos, out_status, out_marched, prune=True):
+                   radius, levels, lg, slots, counts, path, need, upos, blocks, gscr, out_status, out_marched, prune=True):
     """Rigid contact search on a grid of lateral shifts.
 
     Parameters (per side arrays have a leading side axis of length 2: 0 left, 1 right)
@@ -520,9 +721,10 @@ def contact_search(y_grid, roll_mode, pivot, phi_max, phi_tol, sigma, b0, r_nom,
     out_gap : (ny, 2, 2) vertical gap [m] of each patch at the rigid configuration
     work : (m,) scratch
     radius : (2, m) distance of every wheel point from the roll centre [m] (fixed wheel frame)
-    levels : (2, L, nu - 1) range-maximum tables of the rail cells' slope bounds (cell_slope_bounds,
-        build_range_max), lg : (nu,) int64 floor(log2) table
-    slots, counts, path, need, upos : scratch of rest_roll
+    levels : (2, NRAIL_BOUNDS, L, nu - 1) the rails' range-maximum tables of slope and height bounds
+        (rail_bounds), lg : (nu,) int64 floor(log2) table
+    slots, counts, path, need, upos, gscr : scratch of rest_roll
+    blocks : (2, nb, NBLOCK) the wheel points' blocks (search.wheel_blocks)
     out_status : (2,) int64, on failure the status and the index k of the shift
     out_marched : (ny,) bool, True where the bisection's root failed rest_roll's local test and the roll was
         marched for the root of least height
@@ -536,7 +738,7 @@ def contact_search(y_grid, roll_mode, pivot, phi_max, phi_tol, sigma, b0, r_nom,
         phi = 0.0
         if roll_mode == 0:
             status, phi, hl, hr, marched = rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du,
-                                                     zr, dzr, radius, levels, lg, slots, counts, path, need, upos,
+                                                     zr, dzr, radius, levels, lg, slots, counts, path, need, upos, blocks, gscr,
                                                      prune)
             out_marched[k] = marched
             if status != 0:

@@ -7,7 +7,8 @@ h(phi) = max_i (Z_rail(u_i) - Z_i) (the global minimum of the vertical gap funct
 positive at -0.1 rad and negative at +0.1 rad, so a roll where both touch (h_left = h_right) is bracketed and
 found by bisection (rigid-body kinematics, e.g. Iwnicki (ed.), Handbook of Railway Vehicle Dynamics, 2006,
 ch. 4); each step drops the wheel points that cannot hold the maximum within the remaining bracket (a
-Lipschitz bound, _search_kernels.candidate_height), the same roll bit for bit as evaluating every point.
+Lipschitz bound of each point, and one relative to the maximum point; blocks of 16 points bounded as a whole,
+_search_kernels.candidate_height), the same roll bit for bit as evaluating every point.
 The rest position is the root of least height: where the height does not rise on both sides of the
 bisection's root (a large wheel's flank can make h_left - h_right turn and cross zero three times), the roll
 is marched for other roots (_search_kernels.rest_roll; ``RawContacts.marched`` marks those rows).
@@ -128,6 +129,43 @@ def kernel_inputs(wheelset: WheelsetGeometry, track: Track, wheel_step: float, r
     return wy, wz, ws, zr, dzr, u0, du
 
 
+def rail_bound_tables(zr, dzr, du):
+    """The range-maximum tables (2, NRAIL_BOUNDS, L, nu - 1) of both rails' slope and height bounds and the
+    floor(log2) table (nu,)
+    that the pruned roll bisection reads (_search_kernels.rail_bounds); zr, dzr (2, nu) and du (2,) as
+    ``kernel_inputs`` gives them."""
+    nu = zr.shape[1]
+    levels = np.empty((2, _k.NRAIL_BOUNDS, int(np.floor(np.log2(nu - 1))) + 1, nu - 1))
+    lg = np.empty(nu, dtype=np.int64)
+    for k in (0, 1):
+        _k.rail_bounds(zr[k], dzr[k], du[k], levels[k], lg)
+    return levels, lg
+
+
+def wheel_blocks(wy, wz, sigma, b0, r_nom, radius):
+    """(2, nb, NBLOCK) the bounding boxes of every BLOCK_POINTS consecutive wheel points of each side, in the
+    search kernel's wheel frame (sigma (b0 + wy), -(r_nom + wz)) and the wheel's own (_search_kernels.B_*), with
+    the largest distance from the roll centre; the pruned bisection bounds a block's need with them."""
+    wy, wz, radius = (np.asarray(a, dtype=float) for a in (wy, wz, radius))
+    sigma, b0, r_nom = (np.asarray(a, dtype=float)[:, None] for a in (sigma, b0, r_nom))
+    m = wy.shape[1]
+    nb = -(-m // _k.BLOCK_POINTS)
+    # the last block padded with its last point (the same box)
+    take = np.minimum(np.arange(nb * _k.BLOCK_POINTS), m - 1).reshape(nb, _k.BLOCK_POINTS)
+    lo_y, hi_y = wy[:, take].min(axis=2), wy[:, take].max(axis=2)
+    lo_z, hi_z = wz[:, take].min(axis=2), wz[:, take].max(axis=2)
+    cy, cz = 0.5 * (lo_y + hi_y), 0.5 * (lo_z + hi_z)
+    pad = 1e-12  # [m] covers the rounding of the extents (1e-16 m)
+    out = np.empty((2, nb, _k.NBLOCK))
+    out[:, :, _k.B_WY], out[:, :, _k.B_WZ] = cy, cz
+    out[:, :, _k.B_YY] = sigma * (b0 + cy)
+    out[:, :, _k.B_ZZ] = -(r_nom + cz)
+    out[:, :, _k.B_EY] = 0.5 * (hi_y - lo_y) + pad
+    out[:, :, _k.B_EZ] = 0.5 * (hi_z - lo_z) + pad
+    out[:, :, _k.B_RMAX] = radius[:, take].max(axis=2)
+    return out
+
+
 def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle", *,
            wheel_step: float = WHEEL_SAMPLE_STEP, rail_step: float = RAIL_TABLE_STEP, yaw: float = 0.0,
            prune: bool = True) -> RawContacts:
@@ -152,7 +190,6 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
     if not (STEP_MIN <= rail_step <= STEP_MAX):
         raise ValueError(f"rail_step: expected {STEP_MIN:g}..{STEP_MAX:g} m, got {rail_step}")
     wy, wz, ws, zr, dzr, u0, du = kernel_inputs(wheelset, track, wheel_step, rail_step, yaw)
-    nu = zr.shape[1]
     sigma = np.array([1.0, -1.0])
     b0 = np.array([wheelset.b0, wheelset.b0])
     r_nom = np.array([wheelset.radius(0), wheelset.radius(1)])
@@ -165,14 +202,10 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
     min_sep = int(np.ceil(SECOND_MIN_SEP / wheel_step))
     pivot = float(np.mean(r_nom)) if roll_mode == "rail" else 0.0
     # scratch of the pruned roll bisection (_search_kernels.candidate_height): each wheel point's distance from
-    # the roll centre and range maxima of the rail cells' slope bounds
+    # the roll centre and range maxima of the rail cells' slope bounds and slope ranges
     radius = np.hypot(b0[:, None] + wy, pivot - (r_nom[:, None] + wz))
-    n_cells = nu - 1
-    levels = np.empty((2, int(np.floor(np.log2(n_cells))) + 1, n_cells))
-    lg = np.empty(nu, dtype=np.int64)
-    for k in (0, 1):
-        _k.cell_slope_bounds(zr[k], dzr[k], du[k], levels[k, 0])
-        _k.build_range_max(levels[k], lg)
+    levels, lg = rail_bound_tables(zr, dzr, du)
+    blocks = wheel_blocks(wy, wz, sigma, b0, r_nom, radius)
     # and of the march for the lowest root (_search_kernels.rest_roll): the candidate lists of every bisection
     # depth, the bisection's cells, and the march's scratch: the bisection halves 2 PHI_MAX to PHI_TOL in
     # ceil(log2(2 PHI_MAX / PHI_TOL)) steps (38), then its final list takes one depth and the scratch the last,
@@ -183,12 +216,13 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
     path = np.empty((depth, 2))
     need = np.empty(wy.shape[1])
     upos = np.empty(wy.shape[1])
+    gscr = np.empty((3, wy.shape[1]))
     out_status = np.zeros(2, dtype=np.int64)
     out_marched = np.zeros(ny, dtype=np.bool_)
     status = _k.contact_search(y, ROLL_MODES[roll_mode], pivot, PHI_MAX, PHI_TOL, sigma, b0, r_nom, wy, wz, u0,
                                du, zr, dzr, SECOND_PROMINENCE, SECOND_MAX_GAP, min_sep, out_rigid, out_index,
                                out_frac, out_gap, work, radius, levels, lg, slots, counts, path, need, upos,
-                               out_status, out_marched, bool(prune))
+                               blocks, gscr, out_status, out_marched, bool(prune))
     if status == 1:
         raise RuntimeError(f"contact search: no roll angle within ±{PHI_MAX} rad makes both wheels touch "
                            f"at y = {y[out_status[1]]:.6g} m (is the shift beyond the flanges?)")

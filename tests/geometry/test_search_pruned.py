@@ -69,20 +69,20 @@ def test_the_kept_points_hold_the_maximum_within_the_reach():
     track = Track(rail_left=rail_60e1(), rail_right=rail_54e1(), gauge=1.435, inclination=0.025)
     wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, _s.WHEEL_SAMPLE_STEP, _s.RAIL_TABLE_STEP, 0.0)
     nu, m = zr.shape[1], wy.shape[1]
-    levels = np.empty((int(np.floor(np.log2(nu - 1))) + 1, nu - 1))
-    lg = np.empty(nu, dtype=np.int64)
+    levels, lg = _s.rail_bound_tables(zr, dzr, du)
     rng = np.random.default_rng(3)
     need, upos = np.empty(m), np.empty(m)
     dropped = 0
     for side, sig in ((0, 1.0), (1, -1.0)):
-        _k.cell_slope_bounds(zr[side], dzr[side], du[side], levels[0])
-        _k.build_range_max(levels, lg)
         radius = np.hypot(geo.b0 + wy[side], -(geo.radius(side) + wz[side]))
+        blocks = _s.wheel_blocks(wy, wz, (1.0, -1.0), (geo.b0, geo.b0), (geo.radius(0), geo.radius(1)),
+                                 np.vstack([radius, radius]))[side]
+        gscr = np.empty((3, m))
         for y, phi, reach in ((0.0, 0.0, 1e-3), (0.008, -0.004, 2e-4), (-0.009, 0.003, 1e-5), (0.0092, 0.0, 0.05)):
             cand = np.arange(m, dtype=np.int64)
             h, n = _k.candidate_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
-                                       du[side], zr[side], dzr[side], 0.0, cand, m, radius, levels, lg, reach,
-                                       need, upos)
+                                       du[side], zr[side], dzr[side], 0.0, cand, m, radius, levels[side], lg, reach,
+                                       need, upos, blocks, gscr)
             assert h == _k.side_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
                                        du[side], zr[side], dzr[side])[0]
             dropped += m - n
@@ -161,19 +161,16 @@ def test_rest_roll_reports_too_shallow_storage():
     track = Track(rail_left=rail_60e1(), rail_right=rail_60e1(), gauge=1.435, inclination=0.025)
     wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, _s.WHEEL_SAMPLE_STEP, _s.RAIL_TABLE_STEP, 0.0)
     nu, m = zr.shape[1], wy.shape[1]
-    levels = np.empty((2, int(np.floor(np.log2(nu - 1))) + 1, nu - 1))
-    lg = np.empty(nu, dtype=np.int64)
-    for k in (0, 1):
-        _k.cell_slope_bounds(zr[k], dzr[k], du[k], levels[k, 0])
-        _k.build_range_max(levels[k], lg)
+    levels, lg = _s.rail_bound_tables(zr, dzr, du)
     sigma, b0, r_nom = np.array([1.0, -1.0]), np.array([geo.b0, geo.b0]), np.array([geo.radius(0), geo.radius(1)])
     radius = np.hypot(b0[:, None] + wy, -(r_nom[:, None] + wz))
+    blocks = _s.wheel_blocks(wy, wz, sigma, b0, r_nom, radius)
 
     def run(depth):
         slots = np.empty((depth, 2, m), dtype=np.int64)
         return _k.rest_roll(0.001, 0.0, _s.PHI_MAX, _s.PHI_TOL, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, radius,
                             levels, lg, slots, np.zeros((depth, 2), dtype=np.int64), np.empty((depth, 2)),
-                            np.empty(m), np.empty(m), True)
+                            np.empty(m), np.empty(m), blocks, np.empty((3, m)), True)
 
     assert run(10)[0] == 2
     status, phi, hl, hr, marched = run(int(np.ceil(np.log2(2.0 * _s.PHI_MAX / _s.PHI_TOL))) + 3)

@@ -1,0 +1,168 @@
+"""The bounds of the pruned roll bisection (railwear/geometry/_search_kernels.py): the rail cells' slope ranges and
+height bounds, the relative bound between a point and the maximum point, and the blocks of wheel points bounded
+as a whole. None of them may change a decision of the bisection: the tables stay the same bit for bit as the
+plain bisection over every point (the reference, ``prune=False``)."""
+
+import numpy as np
+import pytest
+
+from railwear.geometry import Track, WheelsetGeometry
+from railwear.geometry import _search_kernels as _k
+from railwear.geometry import search as _s
+from railwear.profiles import rail_60e1, read_profile, s1002
+
+
+def _hermite(zr, dzr, du, f):
+    """Height and slope of the rail table's cubic Hermite at cell fractions f (cells, samples), as _rail_height."""
+    z0, z1, m0, m1 = zr[:-1, None], zr[1:, None], dzr[:-1, None], dzr[1:, None]
+    h = ((2 * f**3 - 3 * f**2 + 1) * z0 + (f**3 - 2 * f**2 + f) * du * m0 + (-2 * f**3 + 3 * f**2) * z1
+         + (f**3 - f**2) * du * m1)
+    p = (6 * f**2 - 6 * f) * z0 / du + (3 * f**2 - 4 * f + 1) * m0 + (-6 * f**2 + 6 * f) * z1 / du + (3 * f**2 - 2 * f) * m1
+    return h, p
+
+
+def _nominal():
+    geo = WheelsetGeometry(wheel_left=s1002(), wheel_right=s1002(), r0=0.46, flange_back_distance=1.360)
+    track = Track(rail_left=rail_60e1(), rail_right=rail_60e1(), gauge=1.435, inclination=0.025)
+    return geo, track
+
+
+def test_the_cell_bounds_hold_the_rail_on_every_cell():
+    """cell_slope_range is the exact range of the Hermite's slope on a cell (its ends and the vertex of the
+    quadratic, widened by SLOPE_PAD), cell_height_bounds an upper bound of its height: checked on 60E1's table
+    against 2,001 samples per cell."""
+    wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(*_nominal(), _s.WHEEL_SAMPLE_STEP, _s.RAIL_TABLE_STEP, 0.0)
+    z, m, h = zr[0], dzr[0], du[0]
+    f = np.linspace(0.0, 1.0, 2001)[None, :]
+    height, slope = _hermite(z, m, h, f)
+    smax, sneg, zmax = np.empty(z.size - 1), np.empty(z.size - 1), np.empty(z.size - 1)
+    _k.cell_slope_range(z, m, h, smax, sneg)
+    _k.cell_height_bounds(z, m, h, zmax)
+    scale = np.abs(slope).max(axis=1)
+    assert np.all(slope.max(axis=1) <= smax) and np.all(slope.min(axis=1) >= -sneg)
+    # exact up to the pad and the sampling of the vertex (1/2000 of a cell: (5e-4)^2 of the quadratic's spread)
+    assert np.all(smax - slope.max(axis=1) <= 1e-6 * scale + 2e-9)
+    assert np.all(-sneg - slope.min(axis=1) >= -(1e-6 * scale + 2e-9))
+    assert np.all(height.max(axis=1) <= zmax)
+    assert np.any(np.abs(m) > 1.0)  # the gauge face is in the table: steep cells are checked too
+
+
+def test_the_relative_bound_and_the_blocks_drop_more_points_and_keep_the_maximum():
+    """candidate_height at a tread and a flange row: the kept points hold the maximum at 40 random rolls within the
+    reach (as the plain maximum over every point), and at ten depths down (reach 2e-4 rad) fewer points are kept
+    than by the absolute bound alone, the rule before the relative one (written out here with numpy)."""
+    geo, track = _nominal()
+    wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, _s.WHEEL_SAMPLE_STEP, _s.RAIL_TABLE_STEP, 0.0)
+    m = wy.shape[1]
+    sigma, b0 = np.array([1.0, -1.0]), np.array([geo.b0, geo.b0])
+    r_nom = np.array([geo.radius(0), geo.radius(1)])
+    radius = np.hypot(b0[:, None] + wy, -(r_nom[:, None] + wz))
+    levels, lg = _s.rail_bound_tables(zr, dzr, du)
+    blocks = _s.wheel_blocks(wy, wz, sigma, b0, r_nom, radius)
+    need, upos, gscr = np.empty(m), np.empty(m), np.empty((3, m))
+    rng = np.random.default_rng(11)
+    ratios = []
+    for y, phi, reach in ((0.0, 0.0, 2e-4), (0.003, 0.002, 2e-4), (0.0066, 0.004, 2e-4), (0.0, 0.01, 0.02),
+                          (-0.0072, -0.003, 3e-3)):
+        for side in (0, 1):
+            args = (y, phi, sigma[side], b0[side], r_nom[side], wy[side], wz[side], u0[side], du[side], zr[side],
+                    dzr[side], 0.0)
+            cand = np.arange(m, dtype=np.int64)
+            h, n = _k.candidate_height(*args, cand, m, radius[side], levels[side], lg, reach, need, upos,
+                                       blocks[side], gscr)
+            assert h == _k.side_height(*args)[0]
+            kept = cand[:n].copy()
+            # the absolute rule over every point: need_j + (G_j + 1) R_j reach >= best - (G_* + 1) R_* reach
+            full = np.empty(m)
+            _k.candidate_height(*args, np.arange(m, dtype=np.int64), m, radius[side], levels[side], lg, _k.INF,
+                                full, upos, blocks[side], gscr)
+            on = full > -_k.INF
+            w = radius[side] * reach
+            lo = np.clip(((upos - w - u0[side]) / du[side]).astype(int), 0, zr.shape[1] - 2)
+            hi = np.clip(((upos + w - u0[side]) / du[side]).astype(int), 0, zr.shape[1] - 2)
+            g = np.array([_k._range_max(levels[side, 0], lg, a, b) for a, b in zip(lo, hi)])
+            star = int(np.argmax(full))
+            floor = h - (g[star] + 1.0) * w[star] - _k.NEED_MARGIN
+            absolute = np.count_nonzero(on & (full + (g + 1.0) * w + _k.NEED_MARGIN >= floor))
+            if reach <= 2e-4:
+                ratios.append(np.count_nonzero(np.isin(kept, np.flatnonzero(on))) / absolute)
+            for p in phi + reach * rng.uniform(-1.0, 1.0, 40):
+                c = np.cos(p)
+                s = np.sin(p)
+                best_kept = max(_k._point_need(y, c, s, sigma[side], b0[side], r_nom[side], wy[side], wz[side],
+                                               u0[side], du[side], zr[side], dzr[side], 0.0, i)[0] for i in kept)
+                assert best_kept == _k.side_height(y, p, *args[2:])[0]
+    assert max(ratios) < 0.5 and min(ratios) < 0.2, ratios  # measured 0.05-0.35: the relative bound does its work
+
+
+@pytest.mark.parametrize("case", ["S1002/60E1 1:40, 241 shifts", "EN 15302 H|I on 60E1 1:40"])
+def test_the_whole_grid_is_the_plain_bisections_bit_for_bit(case, request):
+    """Every row of a table's grid, tread to flange on both sides (the contact jump, the flank rows where the roll
+    is marched): roll, axle height and both side heights equal those of the plain bisection exactly; also on two
+    measured worn wheels of EN 15302 (profiles H and I, ../shared/data)."""
+    if case.startswith("EN"):
+        shared = request.getfixturevalue("shared_data")
+        root = shared / "en15302"
+        wl = read_profile(root / "RUIC519H.dat", kind="wheel")
+        wr = read_profile(root / "RUIC519I.dat", kind="wheel")
+        geo = WheelsetGeometry(wheel_left=wl, wheel_right=wr, r0=0.46, flange_back_distance=1.360)
+        track = _nominal()[1]
+        y = np.linspace(-0.008, 0.008, 81)
+    else:
+        geo, track = _nominal()
+        y = np.linspace(-0.012, 0.012, 241)
+    fast = _s.search(geo, track, y)
+    plain = _s.search(geo, track, y, prune=False)
+    assert np.array_equal(fast.roll, plain.roll)
+    assert np.array_equal(fast.height, plain.height)
+    assert np.array_equal(fast.side_height, plain.side_height)
+    assert np.array_equal(fast.marched, plain.marched)
+    if case.startswith("S1002"):
+        assert np.count_nonzero(fast.marched) == 30  # the flank rows: the march ran and agreed
+
+
+def test_the_blocks_hold_their_points():
+    """wheel_blocks: every wheel point lies in its block's box (both frames), no point is farther from the roll
+    centre than its block's B_RMAX, and the last, shorter block is covered too (3,069 points = 191 x 16 + 13)."""
+    geo, track = _nominal()
+    wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, _s.WHEEL_SAMPLE_STEP, _s.RAIL_TABLE_STEP, 0.0)
+    sigma, b0 = np.array([1.0, -1.0]), np.array([geo.b0, geo.b0])
+    r_nom = np.array([geo.radius(0), geo.radius(1)])
+    radius = np.hypot(b0[:, None] + wy, -(r_nom[:, None] + wz))
+    blocks = _s.wheel_blocks(wy, wz, sigma, b0, r_nom, radius)
+    m = wy.shape[1]
+    assert m % _k.BLOCK_POINTS != 0 and blocks.shape == (2, -(-m // _k.BLOCK_POINTS), _k.NBLOCK)
+    b = np.arange(m) // _k.BLOCK_POINTS
+    for k in (0, 1):
+        B = blocks[k, b]
+        assert np.all(np.abs(wy[k] - B[:, _k.B_WY]) <= B[:, _k.B_EY])
+        assert np.all(np.abs(wz[k] - B[:, _k.B_WZ]) <= B[:, _k.B_EZ])
+        assert np.all(np.abs(sigma[k] * (b0[k] + wy[k]) - B[:, _k.B_YY]) <= B[:, _k.B_EY])
+        assert np.all(np.abs(-(r_nom[k] + wz[k]) - B[:, _k.B_ZZ]) <= B[:, _k.B_EZ])
+        assert np.all(radius[k] <= B[:, _k.B_RMAX])
+
+
+def test_the_pruned_search_runs_without_the_jit():
+    """NUMBA_DISABLE_JIT=1 runs the kernels' Python bodies: two rows (tread; flank, where the roll is marched)
+    give the compiled search's roll and heights exactly."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import numpy as np\n"
+            "from railwear.geometry import Track, WheelsetGeometry\n"
+            "from railwear.geometry.search import search\n"
+            "from railwear.profiles import rail_60e1, s1002\n"
+            "geo = WheelsetGeometry(wheel_left=s1002(), wheel_right=s1002(), r0=0.46, flange_back_distance=1.360)\n"
+            "tr = Track(rail_left=rail_60e1(), rail_right=rail_60e1(), gauge=1.435, inclination=0.025)\n"
+            "r = search(geo, tr, np.array([0.0023, 0.0074]))\n"
+            "print(*[repr(float(v)) for v in (*r.roll, *r.height)])\n")
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
+    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=Path(__file__).resolve().parents[2],
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    geo, track = _nominal()
+    r = _s.search(geo, track, np.array([0.0023, 0.0074]))
+    assert r.marched[1] and not r.marched[0]
+    assert [float(v) for v in out.stdout.split()] == [float(v) for v in (*r.roll, *r.height)]
