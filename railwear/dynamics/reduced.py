@@ -27,8 +27,8 @@ from .inputs import (build_table, check_model, check_table, dual_lengths, profil
                      wear_law_params, wheel_rail_profiles)
 from .irregularity import sample_irregularity
 from .result import EnergyBalance, SimulationError, SimulationResult, fail_non_finite
-from .reduced_constraints import (GRAVITY_MODE_AMPLITUDE_M, KEY, STATIC_VALID_RESIDUAL, node_slopes,  # noqa: F401
-                                  reduced_mode_rates, static_loads, valid_range)
+from .reduced_constraints import (GRAVITY_MODE_AMPLITUDE_M, KEY, STATIC_VALID_RESIDUAL,  # noqa: F401
+                                  extend_valid_range, node_slopes, reduced_mode_rates, static_loads, valid_range)
 from .rk44 import solve_recorded
 from .step_guard import StepRateModel, check_step_growth, guarded_message, step_rate_model
 from .stepsize import (DEFAULT_SAFETY, RK4_STABILITY_RADIUS, STEP_COUNT_SLACK, StepChoice, choose_time_step,
@@ -200,6 +200,7 @@ def build_reduced(model, *, duration: float, load_case=None, state: SimulationSt
         psid0 = float((A @ qd[3:6])[2])
     stat = static_loads(table, weight, e_star)
     y_lo, y_hi = valid_range(table, stat)
+    stat = extend_valid_range(stat, float(table.y_start), float(table.y_step), y_lo, y_hi)
     if not y_lo <= y0 - track0.y <= y_hi:
         raise ValueError(f"lateral shift {y0 - track0.y:.6g} m relative to the track is outside the reduced model's "
                          f"range [{y_lo:.6g}, {y_hi:.6g}] m (the contact table where both wheels carry load)")

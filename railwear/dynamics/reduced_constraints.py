@@ -1,7 +1,8 @@
 """The reduced wheelset's constraint functions from the contact table (docs/dynamics.md, "The reduced wheelset
 model"): the static Hertz balance at every node (``static_loads``: z_c(y), φ_c(y), the patch loads, the
 lateral force of the normal contacts and its potential), the node slopes that do not difference across a
-contact jump (``node_slopes``), the lateral range where the balance is solved (``valid_range``), and the
+contact jump (``node_slopes``), the lateral range where the balance is solved (``valid_range``) and the rows
+beyond it that the force kernel reads (``extend_valid_range``), and the
 gravitational stiffness for the step (``reduced_mode_rates``). The kernels are in _reduced_static.py; the
 Exudyn system that uses these in railwear/dynamics/reduced.py.
 """
@@ -136,6 +137,46 @@ def valid_range(table, stat) -> tuple[float, float]:
     while hi < len(y) - 1 and ok[hi + 1]:
         hi += 1
     return float(y[lo]), float(y[hi])
+
+
+def extend_valid_range(stat, y_start: float, y_step: float, y_lo: float, y_hi: float) -> np.ndarray:
+    """A copy of ``static_loads``' rows (ny, NSTAT) in which every node outside the valid range [y_lo, y_hi] [m]
+    (``valid_range``) carries the nearer edge node's static loads, semi-axes, penetrations and slopes, and z_c,
+    φ_c and U on the edge node's tangent lines (their node slopes are the edge's, so the kernel's cubic Hermite
+    over the interval beyond the edge is exactly that line: the lateral force stays the edge's). The residual
+    field is left as it is, so ``valid_range`` of the copy is the same range.
+
+    Why: beyond the valid range the static balance is not solved (Newton does not converge, 6.3-7.7 mm on new
+    S1002/60E1 1:40) and its rows hold what the last iterate left: at 6.3 mm z_c = -7.4 mm and a lateral force
+    of 0.5 MN. The force kernel interpolates between the edge node and the next one, so a stage that reached
+    0.05 mm beyond the edge felt -14.6 MN (measured on the nominal model) for one RK stage; only a step's first
+    stage ends the run ("left_table_range"), so a step whose later stage grazed the edge went on with that
+    impulse. With the tangent lines it feels the edge's force and the run still ends at the next first stage
+    outside the range."""
+    stat = np.asarray(stat, dtype=float)
+    for name, value in (("y_step", y_step), ("y_start", y_start), ("y_lo", y_lo), ("y_hi", y_hi)):
+        if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value)):
+            raise ValueError(f"{name}: expected a finite number [m], got {value!r}")
+    if not y_step > 0.0:
+        raise ValueError(f"y_step: expected a node spacing > 0 m, got {y_step!r}")
+    if stat.ndim != 2 or stat.shape[1] != R.NSTAT:
+        raise ValueError(f"stat: expected static_loads' rows (ny, {R.NSTAT}), got shape {stat.shape}")
+    y = float(y_start) + float(y_step) * np.arange(stat.shape[0])
+    k_lo = int(round((float(y_lo) - float(y_start)) / float(y_step)))
+    k_hi = int(round((float(y_hi) - float(y_start)) / float(y_step)))
+    if not (0 <= k_lo <= k_hi < stat.shape[0]) or abs(y[k_lo] - y_lo) > 1e-9 * y_step \
+            or abs(y[k_hi] - y_hi) > 1e-9 * y_step:
+        raise ValueError(f"y_lo, y_hi: expected two table nodes (valid_range), got {y_lo!r}, {y_hi!r}")
+    out = stat.copy()
+    for edge, rows in ((k_lo, np.arange(0, k_lo)), (k_hi, np.arange(k_hi + 1, stat.shape[0]))):
+        if rows.size == 0:
+            continue
+        d = y[rows] - y[edge]
+        out[rows] = stat[edge]
+        out[rows, R.S_RESIDUAL] = stat[rows, R.S_RESIDUAL]
+        for value, slope in ((R.S_Z, R.S_DZ), (R.S_ROLL, R.S_DROLL), (R.S_U, R.S_DU)):
+            out[rows, value] = stat[edge, value] + stat[edge, slope] * d
+    return out
 
 
 def reduced_mode_rates(rates: dict, *, mass, stat, y_start, y_step) -> dict:

@@ -229,6 +229,31 @@ def test_the_seam_reduced_against_the_elastic_kernel_at_quasi_static_states(mode
     assert np.all(worst < 0.015), worst
 
 
+def test_a_stage_just_beyond_the_valid_range_feels_the_edge_not_the_unsolved_rows(model_factory, s1002_table):
+    # the seam table -> force kernel beyond [y_lo, y_hi] (docs/dynamics.md, "Where it is valid"): 0.05 mm beyond
+    # the edge node (6.2 mm on new S1002/60E1) the kernel interpolated towards the next node's unsolved balance,
+    # Q_y = -14.6 MN and z_c = -3.5 mm, an impulse that a step's later stages took without ending the run (only
+    # the first stage sets the out-of-table flag); now the edge's tangent lines: the edge's lateral normal force
+    # and its z_c, phi_c continued
+    from railwear.dynamics import _kernels as K
+    from railwear.dynamics.reduced import _make_force_function
+
+    susp = {"lateral_stiffness_N_per_m": 7.4e6, "yaw_stiffness_Nm_per_rad": 6.28e7}
+    reduced = build_reduced(_reduced(model_factory, speed=44.44, suspension=susp), duration=0.1, table=s1002_table)
+    force = _make_force_function(reduced)
+    y_lo, y_hi = reduced.params[K.P_YMIN], reduced.params[K.P_YMAX]
+    step = s1002_table.y_step
+    seen = {}
+    for y in (y_hi, y_hi + 0.5 * step, y_lo, y_lo - 0.5 * step):
+        for _ in range(12):  # the spin and load-transfer warm starts settle
+            gen = np.array(force(None, 0.0, 0, [y, 0.0], [0.0, 0.0]))
+        seen[y] = (gen[0], reduced.buffers["rec"][R.RR_Z])
+    for edge, beyond in ((y_hi, y_hi + 0.5 * step), (y_lo, y_lo - 0.5 * step)):
+        (q_edge, z_edge), (q_beyond, z_beyond) = seen[edge], seen[beyond]
+        assert np.sign(q_beyond) == np.sign(q_edge) and abs(q_beyond) < 1.5 * abs(q_edge), (q_edge, q_beyond)
+        assert abs(z_beyond - z_edge) < 0.1e-3, (z_edge, z_beyond)  # measured 16 µm (before: 3.9 mm)
+
+
 def test_reduced_dissipates_like_the_elastic_model_on_a_lateral_sine(model_factory, s1002_table):
     # the nominal suspension at 44.44 m/s on a lateral sine 2 mm / 25 m, 1.5 s (means over the last 2/3): measured
     # elastic 436.9 W, reduced 439.4 W (+0.6 %), line energy on the profiles L1 1.5 % apart; with the static

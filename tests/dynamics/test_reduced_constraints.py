@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from railwear.dynamics import _reduced_kernels as R
-from railwear.dynamics.reduced_constraints import node_slopes, static_loads, valid_range
+from railwear.dynamics.reduced_constraints import extend_valid_range, node_slopes, static_loads, valid_range
 from railwear.geometry._layout import ANGLE
 
 WEIGHT = 1813 * 9.81 + 1e5  # conftest's wheelset: m g + axle load [N]
@@ -126,3 +126,33 @@ def test_bad_input_names_the_argument(s1002_table):
     with pytest.raises(ValueError, match="step"):
         node_slopes(np.zeros(3), 0.0, np.zeros(2, dtype=bool))
 
+
+
+def test_rows_beyond_the_valid_range_continue_the_edge(s1002_table):
+    """extend_valid_range: inside [y_lo, y_hi] every row as static_loads gave it; beyond, the edge node's loads,
+    semi-axes, penetrations and slopes, and z_c, φ_c, U on the edge's tangent lines, so the valid range of the
+    copy is the same. On new S1002/60E1 the unsolved rows beyond ±6.2 mm held z_c down to -7.4 mm and lateral
+    forces up to 0.5 MN (static_loads' last Newton iterate)."""
+    stat = static_loads(s1002_table, WEIGHT, E_STAR)
+    y_lo, y_hi = valid_range(s1002_table, stat)
+    out = extend_valid_range(stat, s1002_table.y_start, s1002_table.y_step, y_lo, y_hi)
+    y = s1002_table.y_start + s1002_table.y_step * np.arange(stat.shape[0])
+    inside = (y >= y_lo - 1e-12) & (y <= y_hi + 1e-12)
+    assert 0 < inside.sum() < y.size and np.array_equal(out[inside], stat[inside])
+    assert np.max(np.abs(stat[~inside, R.S_DU])) > 1e5  # the unsolved rows: what the kernel read before
+    assert valid_range(s1002_table, out) == (y_lo, y_hi)
+    for edge, beyond in ((int(np.flatnonzero(inside)[-1]), y > y_hi + 1e-12), (int(np.flatnonzero(inside)[0]),
+                                                                                 y < y_lo - 1e-12)):
+        d = y[beyond] - y[edge]
+        for field in [R.S_N + i for i in range(4)] + [R.S_A + i for i in range(4)] + [R.S_B + i for i in range(4)] \
+                + [R.S_PEN + i for i in range(4)] + [R.S_DZ, R.S_DROLL, R.S_DU]:
+            assert np.all(out[beyond, field] == stat[edge, field])
+        for value, slope in ((R.S_Z, R.S_DZ), (R.S_ROLL, R.S_DROLL), (R.S_U, R.S_DU)):
+            assert np.allclose(out[beyond, value], stat[edge, value] + stat[edge, slope] * d, rtol=0, atol=1e-15)
+        assert np.all(out[beyond, R.S_RESIDUAL] == stat[beyond, R.S_RESIDUAL])
+    with pytest.raises(ValueError, match="y_lo, y_hi"):
+        extend_valid_range(stat, s1002_table.y_start, s1002_table.y_step, y_lo + 0.3 * s1002_table.y_step, y_hi)
+    with pytest.raises(ValueError, match="y_step"):
+        extend_valid_range(stat, s1002_table.y_start, 0.0, y_lo, y_hi)
+    with pytest.raises(ValueError, match="stat"):
+        extend_valid_range(stat[:, :5], s1002_table.y_start, s1002_table.y_step, y_lo, y_hi)

@@ -155,7 +155,9 @@ def test_a_failed_chunk_is_not_continued(kind):
 def test_a_chunk_that_left_the_table_is_not_continued():
     """A chunk that stopped with status "left_table_range" ends outside the reduced model's range: the next
     advance is refused (a rebuild from that state refused it too)."""
-    with Simulation(_reduced(_model()), 0.5, time_step=0.03) as run:  # far beyond the step rule: unstable
+    # far beyond the step rule: unstable. (At 30 ms, until the rows beyond the valid range continued the edge,
+    # the run left the table too; now it stays inside for 0.4 s and the step guard refuses the step instead.)
+    with Simulation(_reduced(_model()), 0.5, time_step=0.04) as run:
         first = run.advance(0.4)
         assert first.status == "left_table_range"
         with pytest.raises(ValueError, match="left_table_range"):
