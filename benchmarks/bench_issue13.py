@@ -58,30 +58,54 @@ def cpu():
 
 
 @numba.njit(cache=True)
-def _loop_elastic(times, q, qd, ledger, params, tab, scr, out, lay):
-    """The elastic force function's compiled work: its packed kernel at the RK44 stage times (ledger active:
-    stage check, energy booking and the line-energy/wear deposit, as in a run)."""
+def _loop_elastic(times, qs, qds, ledger, params, tab, scr, out, lay):
+    """The elastic force function's compiled work: its packed kernel on a run's own call sequence (the times and
+    states of its force calls, in order, ledger active: stage check, energy booking and the line-energy/wear
+    deposit, as in the run)."""
     acc = 0.0
-    for t in times:
-        P.wheelset_force_packed(q, qd, t, ledger, params, tab, scr, out, lay)
+    for i in range(times.size):
+        P.wheelset_force_packed(qs[i], qds[i], times[i], ledger, params, tab, scr, out, lay)
         acc += out[1]
     return acc
 
 
 @numba.njit(cache=True)
-def _loop_reduced(times, q, qd, ledger, params, tab, scr, active, out, lay):
+def _loop_reduced(times, qs, qds, ledger, params, tab, scr, active, out, lay):
     """The same for the reduced model's packed kernel."""
     acc = 0.0
-    for t in times:
-        P.reduced_force_packed(q, qd, t, ledger, params, tab, scr, active, out, lay, 0.0)
+    for i in range(times.size):
+        P.reduced_force_packed(qs[i], qds[i], times[i], ledger, params, tab, scr, active, out, lay, 0.0)
         acc += out[0]
     return acc
 
 
-def _stage_times(n, h):
-    """Solver times of n successive force calls of RK44 steps of h [s] (stages at 0, h/2, h/2, h)."""
-    c = (0.0, 0.5, 0.5, 1.0)
-    return np.array([(i // 4 + c[i % 4]) * h for i in range(n)])
+class _CallCapture:
+    """The (t, q, q_t) of the first ``limit`` calls of a packed kernel in a run, in order. It is patched into
+    railwear.dynamics._packed: the force functions take their kernel from there when they are made, so the
+    system must be built inside the ``with`` block (``simulate`` builds its own)."""
+
+    def __init__(self, name: str, limit: int):
+        self.name, self.limit = name, limit
+        self.t, self.q, self.qd = [], [], []
+
+    def __enter__(self):
+        self.real = getattr(P, self.name)
+
+        def capturing(q, qd, t, *rest):
+            if len(self.t) < self.limit:
+                self.t.append(float(t))
+                self.q.append(np.array(q))
+                self.qd.append(np.array(qd))
+            return self.real(q, qd, t, *rest)
+
+        setattr(P, self.name, capturing)
+        return self
+
+    def __exit__(self, *exc):
+        setattr(P, self.name, self.real)
+
+    def arrays(self):
+        return np.array(self.t), np.ascontiguousarray(self.q), np.ascontiguousarray(self.qd)
 
 
 def _active(ledger, h):
@@ -153,8 +177,9 @@ def _run_cpu(model, duration, repeats=REPEATS, **kw):
 
 
 def split(kind, model, table, n_calls):
-    """Cost split of one RK44 step (CPU µs) of ``model`` on ``table``: every part at the RK44 stage times with
-    the ledger active (the work of a run), the step from the time inside the solve."""
+    """Cost split of one RK44 step (CPU µs) of ``model`` on ``table``: every part on the first ``n_calls`` force
+    calls of a run (their times and states, captured; ledger active: the work of a run), the step from the time
+    inside the solve."""
     m = dataclasses.replace(model, simulation=dataclasses.replace(model.simulation, wheelset_model=kind))
     simulate(m, 0.05, table=table)  # warm
     best = None
@@ -169,21 +194,29 @@ def split(kind, model, table, n_calls):
     h = r.time_step
     steps = int(round(r.duration / h))
     every = max(1, int(round(m.simulation.output_interval_s / h)))
-    state = r.final_state
-    n_calls = min(n_calls, K.RK44_STAGES * steps)  # the calls' times within the run's horizon (its track)
-    times = _stage_times(n_calls, h)
+    n_calls = min(n_calls, K.RK44_STAGES * steps)  # the first calls of the run, within its horizon
+    # every part on the run's own call sequence (the times and states Exudyn handed the force function, in
+    # order): the kernel's cost depends on the state (patches, spin passes, warm starts), so a part timed at one
+    # fixed state does not add up with the run's (until 2026-12-18 this split timed the parts at the run's final
+    # state and gave a negative rest)
+    name = "wheelset_force_packed" if kind == "elastic" else "reduced_force_packed"
+    with _CallCapture(name, n_calls) as cap:
+        simulate(m, DURATION, table=table)
+    times, qs, qds = cap.arrays()
+    n_calls = times.size
     if kind == "elastic":
         from railwear.dynamics.simulate import _Recorder
         from railwear.dynamics.system import _make_force_function
 
-        s = build_system(m, duration=DURATION, table=table, state=state)
+        s = build_system(m, duration=DURATION, table=table)
         b = s.buffers
-        q, qd = np.array(state.q), np.array(state.qd)
         tab, scr, out, lay = b["packed"]
         args = (s.params, tab, scr, out, lay)
         kernel = P.wheelset_force_packed
-        compiled = _per(lambda n: _loop_elastic(times[:n], q, qd, _active(np.zeros(K.NLEDGER), h), *args), n_calls)
+        compiled = _per(lambda n: _loop_elastic(times[:n], qs[:n], qds[:n], _active(np.zeros(K.NLEDGER), h), *args),
+                        n_calls)
         recorder = _Recorder(s, n_calls, 1)
+        q, qd = qs[0], qds[0]
 
         def rows(n):
             for _ in range(n):
@@ -194,15 +227,15 @@ def split(kind, model, table, n_calls):
     else:
         from railwear.dynamics.reduced import _make_force_function, _Recorder
 
-        s = build_reduced(m, duration=DURATION, table=table, state=state)
+        s = build_reduced(m, duration=DURATION, table=table)
         b = s.buffers
-        q, qd = np.array([state.q[1], float(r.yaw[-1])]), np.array([state.qd[1], 0.0])
         tab, scr, active, out, lay = b["packed"]
         args = (b["args"][0], tab, scr, active, out, lay, 0.0)
         kernel = P.reduced_force_packed
-        compiled = _per(lambda n: _loop_reduced(times[:n], q, qd, _active(np.zeros(K.NLEDGER), h), *args[:-1]),
-                        n_calls)
+        compiled = _per(lambda n: _loop_reduced(times[:n], qs[:n], qds[:n], _active(np.zeros(K.NLEDGER), h),
+                                                *args[:-1]), n_calls)
         recorder = _Recorder(s, n_calls, 1)
+        qd = qds[0]
 
         def rows(n):
             for _ in range(n):
@@ -217,25 +250,25 @@ def split(kind, model, table, n_calls):
 
     def direct_calls(n):
         led = _active(np.zeros(K.NLEDGER), h)
-        for t in times[:n]:
-            kernel(q, qd, t, led, *args)
+        for i in range(n):
+            kernel(qs[i], qds[i], times[i], led, *args)
 
     direct = _per(direct_calls, m_calls)
-    qa, qda = np.zeros(q.size), np.zeros(qd.size)
-    ql, qdl = list(q), list(qd)  # Exudyn hands the user function Python lists (docs/dynamics.md)
+    qa, qda = np.zeros(qs.shape[1]), np.zeros(qds.shape[1])
+    qls, qdls = [list(v) for v in qs], [list(v) for v in qds]  # Exudyn hands over Python lists (docs/dynamics.md)
 
     def conversions(n):
-        for _ in range(n):
-            qa[:] = ql
-            qda[:] = qdl
+        for i in range(n):
+            qa[:] = qls[i]
+            qda[:] = qdls[i]
 
     convert = _per(conversions, m_calls)  # the wrappers' q, q_t copy into arrays allocated once
     force = _make_force_function(s)
 
     def wrapper_calls(n):
         _active(b["ledger"], h)
-        for t in times[:n]:
-            force(s.mbs, t, 0, ql, qdl)
+        for i in range(n):
+            force(s.mbs, times[i], 0, qls[i], qdls[i])
 
     wrapper = _per(wrapper_calls, m_calls)
     s.mbs.Reset()
