@@ -148,8 +148,9 @@ def second_minimum(gap, i0, prominence, max_gap, min_sep):
 # rho_j* >= the points' distance (rigid: |a_j - a_*| and |yt_j - yt_*| never exceed it), the range of Z' over
 # the cells both points can reach (rail_bounds: the Hermite derivative's extremes per cell). Where the rail is
 # smooth between the two points (the tread) this is ~20x tighter. It is used only where both points' reach
-# stays on the rail table (Z' is defined along the whole path), and a point is dropped only when both bounds
-# allow it, so the kept lists can only be smaller; the maxima and decisions stay bit for bit.
+# stays on the rail table (Z' is defined along the whole path); a point is dropped when either bound allows it
+# (both are sound), so the kept lists can only be smaller; the maxima and decisions stay bit for bit. Both the
+# absolute and the relative bound assume the maximum point's reach stays on the table (candidate_height).
 NEED_MARGIN = 1e-11  # [m] added to every bound: far above the rounding of a need (~1e-15 m for |z| ~ 1 m)
 SLOPE_PAD = 1e-9  # relative (and absolute) widening of a cell's slope range: far above its rounding (~1e-15)
 # The runs of a block: BLOCK_POINTS consecutive wheel points (0.8 mm of arc at the search's 50 µm) are bounded as a
@@ -367,9 +368,11 @@ def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, c
     u_star = upos[istar]
     ka, kb = _cells(u_star - w_star, u_star + w_star, u0, inv_du, n)
     g_star = _range_max(levels[0], lg, ka, kb)
-    floor_best = best - (g_star + 1.0) * w_star - NEED_MARGIN
-    # the relative bound (see the comment above) needs the maximum point's reach on the table
+    # both bounds need the maximum point's reach on the rail table: where it can leave the table its need turns
+    # -INF, so it bounds nothing (review 2026-12-18: a crown rail whose table starts under the contact, at a
+    # gentle slope, lost the maximum within the reach); then nothing is dropped at this roll
     relative = u_star - w_star >= u0 and u_star + w_star <= u_end
+    floor_best = best - (g_star + 1.0) * w_star - NEED_MARGIN if relative else -INF
     wy_star = wy[i_star]
     wz_star = wz[i_star]
     kept = 0
@@ -685,7 +688,8 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
                     g_ra = gs
                 _copy_slot(slots, counts, scratch, _containing(path, d, ra, rb))
                 r, hr0, hr1 = _bisect(y, ra, rb, g_ra > 0.0, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr,
-                                      pivot, slots, counts, scratch, radius, levels, lg, need, upos, blocks, gscr, prune)
+                                      pivot, slots, counts, scratch, radius, levels, lg, need, upos, blocks, gscr,
+                                      prune)
                 if max(hr0, hr1) < best - HEIGHT_GAIN:
                     best = max(hr0, hr1)
                     phi = r
@@ -702,7 +706,8 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
 @numba.njit(cache=True)
 def contact_search(y_grid, roll_mode, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr,
                    prominence, max_gap, min_sep, out_rigid, out_index, out_frac, out_gap, work,
-                   radius, levels, lg, slots, counts, path, need, upos, blocks, gscr, out_status, out_marched, prune=True):
+                   radius, levels, lg, slots, counts, path, need, upos, blocks, gscr, out_status, out_marched,
+                   prune=True):
     """Rigid contact search on a grid of lateral shifts.
 
     Parameters (per side arrays have a leading side axis of length 2: 0 left, 1 right)
@@ -738,7 +743,8 @@ def contact_search(y_grid, roll_mode, pivot, phi_max, phi_tol, sigma, b0, r_nom,
         phi = 0.0
         if roll_mode == 0:
             status, phi, hl, hr, marched = rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du,
-                                                     zr, dzr, radius, levels, lg, slots, counts, path, need, upos, blocks, gscr,
+                                                     zr, dzr, radius, levels, lg, slots, counts, path, need, upos,
+                                                     blocks, gscr,
                                                      prune)
             out_marched[k] = marched
             if status != 0:

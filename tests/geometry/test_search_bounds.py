@@ -17,7 +17,8 @@ def _hermite(zr, dzr, du, f):
     z0, z1, m0, m1 = zr[:-1, None], zr[1:, None], dzr[:-1, None], dzr[1:, None]
     h = ((2 * f**3 - 3 * f**2 + 1) * z0 + (f**3 - 2 * f**2 + f) * du * m0 + (-2 * f**3 + 3 * f**2) * z1
          + (f**3 - f**2) * du * m1)
-    p = (6 * f**2 - 6 * f) * z0 / du + (3 * f**2 - 4 * f + 1) * m0 + (-6 * f**2 + 6 * f) * z1 / du + (3 * f**2 - 2 * f) * m1
+    p = ((6 * f**2 - 6 * f) * z0 / du + (3 * f**2 - 4 * f + 1) * m0 + (-6 * f**2 + 6 * f) * z1 / du
+         + (3 * f**2 - 2 * f) * m1)
     return h, p
 
 
@@ -166,3 +167,54 @@ def test_the_pruned_search_runs_without_the_jit():
     r = _s.search(geo, track, np.array([0.0023, 0.0074]))
     assert r.marched[1] and not r.marched[0]
     assert [float(v) for v in out.stdout.split()] == [float(v) for v in (*r.roll, *r.height)]
+
+
+def test_the_maximum_point_may_leave_the_rail_table_within_the_reach():
+    """Both bounds assume the maximum point's reach stays on the rail table (found by the review of 2026-12-18).
+    A cone wheel on a parabolic crown rail whose table starts under the contact at a gentle slope (0.1): where
+    the maximum passes from one wheel point to the next near the table's first point, candidate_height at a roll
+    5e-6 rad beyond that change kept one point, and 5e-6 rad before it (inside the reach 1e-5) the kept maximum
+    was -1e300 against side_height's 0.477 m (120 such failures per side before the guard). The kept points must
+    hold the maximum at every roll within the reach."""
+    from railwear.profiles import Profile
+
+    yy = np.linspace(-0.03, 0.035, 131)
+    rail = Profile(np.c_[yy, -yy**2 / 0.6], "rail", name="crown")
+    yw = np.linspace(-0.07, 0.06, 131)
+    cone = Profile(np.c_[yw, -0.2 * yw], "wheel", name="cone 0.2")
+    geo = WheelsetGeometry(wheel_left=cone, wheel_right=cone, r0=0.46, flange_back_distance=1.360)
+    track = Track(rail_left=rail, rail_right=rail, gauge=1.435, inclination=0.0, rail_offsets=(0.7475, 0.7475))
+    wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, 1e-3, _s.RAIL_TABLE_STEP, 0.0)
+    m = wy.shape[1]
+    sigma, b0 = np.array([1.0, -1.0]), np.array([geo.b0, geo.b0])
+    r_nom = np.array([geo.radius(0), geo.radius(1)])
+    radius = np.hypot(b0[:, None] + wy, -(r_nom[:, None] + wz))
+    levels, lg = _s.rail_bound_tables(zr, dzr, du)
+    blocks = _s.wheel_blocks(wy, wz, sigma, b0, r_nom, radius)
+    need, upos, gscr = np.empty(m), np.empty(m), np.empty((3, m))
+    checked = 0
+    for side in (0, 1):
+        def args(phi):
+            return (0.0, phi, sigma[side], b0[side], r_nom[side], wy[side], wz[side], u0[side], du[side], zr[side],
+                    dzr[side], 0.0)
+
+        rolls = np.linspace(-0.02, 0.02, 801)
+        owner = np.array([_k.side_height(*args(p))[1] for p in rolls])
+        for k in np.flatnonzero(owner[1:] != owner[:-1])[:6]:  # where the maximum passes to another point
+            a, b = rolls[k], rolls[k + 1]
+            for _ in range(60):
+                c = 0.5 * (a + b)
+                a, b = (c, b) if _k.side_height(*args(c))[1] == owner[k] else (a, c)
+            change = 0.5 * (a + b)
+            for reach in (1e-5, 1e-6):
+                for phi in (change - 0.5 * reach, change + 0.5 * reach):
+                    cand = np.arange(m, dtype=np.int64)
+                    h, n = _k.candidate_height(*args(phi), cand, m, radius[side], levels[side], lg, reach, need,
+                                               upos, blocks[side], gscr)
+                    kept = cand[:n]
+                    for p in (change - 0.5 * reach, change + 0.5 * reach, phi - reach, phi + reach):
+                        c, s = np.cos(p), np.sin(p)
+                        best = max(_k._point_need(0.0, c, s, *args(p)[2:], i)[0] for i in kept)
+                        assert best == _k.side_height(*args(p))[0], (side, change, reach, phi, p)
+                        checked += 1
+    assert checked >= 64  # the case means something: changes of the maximum point were found on both sides
