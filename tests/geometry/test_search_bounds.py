@@ -96,12 +96,28 @@ def test_the_relative_bound_and_the_blocks_drop_more_points_and_keep_the_maximum
     assert max(ratios) < 0.5 and min(ratios) < 0.2, ratios  # measured 0.05-0.35: the relative bound does its work
 
 
-@pytest.mark.parametrize("case", ["S1002/60E1 1:40, 241 shifts", "EN 15302 H|I on 60E1 1:40"])
+@pytest.mark.parametrize("case", ["S1002/60E1 1:40, 241 shifts", "EN 15302 H|I on 60E1 1:40",
+                                  "S1002/60E1, wheel points 0.2 mm apart", "cone on a crown rail, table end"])
 def test_the_whole_grid_is_the_plain_bisections_bit_for_bit(case, request):
     """Every row of a table's grid, tread to flange on both sides (the contact jump, the flank rows where the roll
     is marched): roll, axle height and both side heights equal those of the plain bisection exactly; also on two
-    measured worn wheels of EN 15302 (profiles H and I, ../shared/data)."""
-    if case.startswith("EN"):
+    measured worn wheels of EN 15302 (profiles H and I, ../shared/data), with another wheel sample step (blocks of
+    3.2 mm), and with the contact at the rail table's first point (the review's geometry, see below)."""
+    step = _s.WHEEL_SAMPLE_STEP
+    if case.startswith("cone"):
+        from railwear.profiles import Profile
+
+        yy = np.linspace(-0.03, 0.035, 131)
+        rail = Profile(np.c_[yy, -yy**2 / 0.6], "rail", name="crown")
+        yw = np.linspace(-0.07, 0.06, 131)
+        cone = Profile(np.c_[yw, -0.2 * yw], "wheel", name="cone 0.2")
+        geo = WheelsetGeometry(wheel_left=cone, wheel_right=cone, r0=0.46, flange_back_distance=1.360)
+        track = Track(rail_left=rail, rail_right=rail, gauge=1.435, inclination=0.0, rail_offsets=(0.7475, 0.7475))
+        y, step = np.linspace(-0.005, 0.005, 41), 1e-3
+    elif case.startswith("S1002/60E1, wheel"):
+        geo, track = _nominal()
+        y, step = np.linspace(-0.011, 0.011, 111), 2e-4
+    elif case.startswith("EN"):
         shared = request.getfixturevalue("shared_data")
         root = shared / "en15302"
         wl = read_profile(root / "RUIC519H.dat", kind="wheel")
@@ -112,13 +128,13 @@ def test_the_whole_grid_is_the_plain_bisections_bit_for_bit(case, request):
     else:
         geo, track = _nominal()
         y = np.linspace(-0.012, 0.012, 241)
-    fast = _s.search(geo, track, y)
-    plain = _s.search(geo, track, y, prune=False)
+    fast = _s.search(geo, track, y, wheel_step=step)
+    plain = _s.search(geo, track, y, prune=False, wheel_step=step)
     assert np.array_equal(fast.roll, plain.roll)
     assert np.array_equal(fast.height, plain.height)
     assert np.array_equal(fast.side_height, plain.side_height)
     assert np.array_equal(fast.marched, plain.marched)
-    if case.startswith("S1002"):
+    if case.startswith("S1002/60E1 1:40"):
         assert np.count_nonzero(fast.marched) == 30  # the flank rows: the march ran and agreed
 
 
