@@ -270,6 +270,16 @@ def _cells(lo, hi, u0, inv_du, n):
     return min(max(ka, 0), n - 2), min(max(kb, 0), n - 2)
 
 
+@numba.njit(cache=True, inline="always")
+def _run(cand, ncand, j):
+    """The run of cand[j:]: its block and the position after its last point (the points of one block kept)."""
+    b = cand[j] // BLOCK_POINTS
+    k = j + 1
+    while k < ncand and cand[k] // BLOCK_POINTS == b:
+        k += 1
+    return b, k
+
+
 @numba.njit(cache=True)
 def _evaluate_runs(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand, ncand, levels, lg, need, upos,
                    blocks, gscr):
@@ -290,10 +300,7 @@ def _evaluate_runs(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, ca
     best_lo = -INF
     j = 0
     while j < ncand:
-        b = cand[j] // BLOCK_POINTS
-        k = j + 1
-        while k < ncand and cand[k] // BLOCK_POINTS == b:
-            k += 1
+        b, k = _run(cand, ncand, j)
         ub = INF
         if k - j >= MIN_GROUP:
             yy = blocks[b, B_YY]
@@ -317,10 +324,7 @@ def _evaluate_runs(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, ca
     # 2. every run that may hold the maximum, point by point, in index order (so istar is the plain one's)
     j = 0
     while j < ncand:
-        b = cand[j] // BLOCK_POINTS
-        k = j + 1
-        while k < ncand and cand[k] // BLOCK_POINTS == b:
-            k += 1
+        b, k = _run(cand, ncand, j)
         if gscr[0, j] >= best_lo and gscr[0, j] > -INF:
             for jj in range(j, k):
                 nd, upos[jj] = _point_need(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand[jj])
@@ -378,10 +382,7 @@ def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, c
     kept = 0
     j = 0
     while j < ncand:
-        b = cand[j] // BLOCK_POINTS
-        k = j + 1
-        while k < ncand and cand[k] // BLOCK_POINTS == b:
-            k += 1
+        b, k = _run(cand, ncand, j)
         ub = gscr[0, j]
         if ub < best_lo or ub <= -INF:  # a run not evaluated: kept or dropped whole, by the block's bounds
             w = blocks[b, B_RMAX] * reach

@@ -28,6 +28,50 @@ def _nominal():
     return geo, track
 
 
+def _crown_and_cone():
+    """The review's geometry (2026-12-18): a 0.2 cone wheel on a parabolic crown rail (R 0.3 m) whose table starts
+    under the contact, at a slope of 0.1."""
+    from railwear.profiles import Profile
+
+    yy = np.linspace(-0.03, 0.035, 131)
+    rail = Profile(np.c_[yy, -yy**2 / 0.6], "rail", name="crown")
+    yw = np.linspace(-0.07, 0.06, 131)
+    cone = Profile(np.c_[yw, -0.2 * yw], "wheel", name="cone 0.2")
+    geo = WheelsetGeometry(wheel_left=cone, wheel_right=cone, r0=0.46, flange_back_distance=1.360)
+    return geo, Track(rail_left=rail, rail_right=rail, gauge=1.435, inclination=0.0, rail_offsets=(0.7475, 0.7475))
+
+
+class _Kernel:
+    """The search kernel's inputs for a geometry (as search() builds them, roll about the axle), and scratch."""
+
+    def __init__(self, geo, track, step=_s.WHEEL_SAMPLE_STEP):
+        self.wy, self.wz, _, self.zr, self.dzr, self.u0, self.du = _s.kernel_inputs(geo, track, step,
+                                                                                     _s.RAIL_TABLE_STEP, 0.0)
+        self.m = self.wy.shape[1]
+        self.sigma, self.b0 = np.array([1.0, -1.0]), np.array([geo.b0, geo.b0])
+        self.r_nom = np.array([geo.radius(0), geo.radius(1)])
+        self.radius = np.hypot(self.b0[:, None] + self.wy, -(self.r_nom[:, None] + self.wz))
+        self.levels, self.lg = _s.rail_bound_tables(self.zr, self.dzr, self.du)
+        self.blocks = _s.wheel_blocks(self.wy, self.wz, self.sigma, self.b0, self.r_nom, self.radius)
+        self.need, self.upos, self.gscr = np.empty(self.m), np.empty(self.m), np.empty((3, self.m))
+
+    def args(self, y, phi, side):
+        """side_height's arguments."""
+        return (y, phi, self.sigma[side], self.b0[side], self.r_nom[side], self.wy[side], self.wz[side],
+                self.u0[side], self.du[side], self.zr[side], self.dzr[side], 0.0)
+
+    def candidates(self, y, phi, side, reach, cand=None):
+        """candidate_height over every point (or ``cand``): (h, the kept points)."""
+        cand = np.arange(self.m, dtype=np.int64) if cand is None else cand
+        h, n = _k.candidate_height(*self.args(y, phi, side), cand, cand.size, self.radius[side], self.levels[side],
+                                   self.lg, reach, self.need, self.upos, self.blocks[side], self.gscr)
+        return h, cand[:n].copy()
+
+    def kept_maximum(self, y, p, side, kept):
+        c, s = np.cos(p), np.sin(p)
+        return max(_k._point_need(y, c, s, *self.args(y, p, side)[2:], i)[0] for i in kept)
+
+
 def test_the_cell_bounds_hold_the_rail_on_every_cell():
     """cell_slope_range is the exact range of the Hermite's slope on a cell (its ends and the vertex of the
     quadratic, widened by SLOPE_PAD), cell_height_bounds an upper bound of its height: checked on 60E1's table
@@ -52,47 +96,30 @@ def test_the_relative_bound_and_the_blocks_drop_more_points_and_keep_the_maximum
     """candidate_height at a tread and a flange row: the kept points hold the maximum at 40 random rolls within the
     reach (as the plain maximum over every point), and at ten depths down (reach 2e-4 rad) fewer points are kept
     than by the absolute bound alone, the rule before the relative one (written out here with numpy)."""
-    geo, track = _nominal()
-    wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, _s.WHEEL_SAMPLE_STEP, _s.RAIL_TABLE_STEP, 0.0)
-    m = wy.shape[1]
-    sigma, b0 = np.array([1.0, -1.0]), np.array([geo.b0, geo.b0])
-    r_nom = np.array([geo.radius(0), geo.radius(1)])
-    radius = np.hypot(b0[:, None] + wy, -(r_nom[:, None] + wz))
-    levels, lg = _s.rail_bound_tables(zr, dzr, du)
-    blocks = _s.wheel_blocks(wy, wz, sigma, b0, r_nom, radius)
-    need, upos, gscr = np.empty(m), np.empty(m), np.empty((3, m))
+    K = _Kernel(*_nominal())
     rng = np.random.default_rng(11)
     ratios = []
     for y, phi, reach in ((0.0, 0.0, 2e-4), (0.003, 0.002, 2e-4), (0.0066, 0.004, 2e-4), (0.0, 0.01, 0.02),
                           (-0.0072, -0.003, 3e-3)):
         for side in (0, 1):
-            args = (y, phi, sigma[side], b0[side], r_nom[side], wy[side], wz[side], u0[side], du[side], zr[side],
-                    dzr[side], 0.0)
-            cand = np.arange(m, dtype=np.int64)
-            h, n = _k.candidate_height(*args, cand, m, radius[side], levels[side], lg, reach, need, upos,
-                                       blocks[side], gscr)
-            assert h == _k.side_height(*args)[0]
-            kept = cand[:n].copy()
+            h, kept = K.candidates(y, phi, side, reach)
+            assert h == _k.side_height(*K.args(y, phi, side))[0]
             # the absolute rule over every point: need_j + (G_j + 1) R_j reach >= best - (G_* + 1) R_* reach
-            full = np.empty(m)
-            _k.candidate_height(*args, np.arange(m, dtype=np.int64), m, radius[side], levels[side], lg, _k.INF,
-                                full, upos, blocks[side], gscr)
+            full = np.empty(K.m)
+            _k.candidate_height(*K.args(y, phi, side), np.arange(K.m, dtype=np.int64), K.m, K.radius[side],
+                                K.levels[side], K.lg, _k.INF, full, K.upos, K.blocks[side], K.gscr)
             on = full > -_k.INF
-            w = radius[side] * reach
-            lo = np.clip(((upos - w - u0[side]) / du[side]).astype(int), 0, zr.shape[1] - 2)
-            hi = np.clip(((upos + w - u0[side]) / du[side]).astype(int), 0, zr.shape[1] - 2)
-            g = np.array([_k._range_max(levels[side, 0], lg, a, b) for a, b in zip(lo, hi)])
+            w = K.radius[side] * reach
+            lo = np.clip(((K.upos - w - K.u0[side]) / K.du[side]).astype(int), 0, K.zr.shape[1] - 2)
+            hi = np.clip(((K.upos + w - K.u0[side]) / K.du[side]).astype(int), 0, K.zr.shape[1] - 2)
+            g = np.array([_k._range_max(K.levels[side, 0], K.lg, a, b) for a, b in zip(lo, hi)])
             star = int(np.argmax(full))
             floor = h - (g[star] + 1.0) * w[star] - _k.NEED_MARGIN
             absolute = np.count_nonzero(on & (full + (g + 1.0) * w + _k.NEED_MARGIN >= floor))
             if reach <= 2e-4:
                 ratios.append(np.count_nonzero(np.isin(kept, np.flatnonzero(on))) / absolute)
             for p in phi + reach * rng.uniform(-1.0, 1.0, 40):
-                c = np.cos(p)
-                s = np.sin(p)
-                best_kept = max(_k._point_need(y, c, s, sigma[side], b0[side], r_nom[side], wy[side], wz[side],
-                                               u0[side], du[side], zr[side], dzr[side], 0.0, i)[0] for i in kept)
-                assert best_kept == _k.side_height(y, p, *args[2:])[0]
+                assert K.kept_maximum(y, p, side, kept) == _k.side_height(*K.args(y, p, side))[0]
     assert max(ratios) < 0.5 and min(ratios) < 0.2, ratios  # measured 0.05-0.35: the relative bound does its work
 
 
@@ -105,14 +132,7 @@ def test_the_whole_grid_is_the_plain_bisections_bit_for_bit(case, request):
     3.2 mm), and with the contact at the rail table's first point (the review's geometry, see below)."""
     step = _s.WHEEL_SAMPLE_STEP
     if case.startswith("cone"):
-        from railwear.profiles import Profile
-
-        yy = np.linspace(-0.03, 0.035, 131)
-        rail = Profile(np.c_[yy, -yy**2 / 0.6], "rail", name="crown")
-        yw = np.linspace(-0.07, 0.06, 131)
-        cone = Profile(np.c_[yw, -0.2 * yw], "wheel", name="cone 0.2")
-        geo = WheelsetGeometry(wheel_left=cone, wheel_right=cone, r0=0.46, flange_back_distance=1.360)
-        track = Track(rail_left=rail, rail_right=rail, gauge=1.435, inclination=0.0, rail_offsets=(0.7475, 0.7475))
+        geo, track = _crown_and_cone()
         y, step = np.linspace(-0.005, 0.005, 41), 1e-3
     elif case.startswith("S1002/60E1, wheel"):
         geo, track = _nominal()
@@ -141,13 +161,8 @@ def test_the_whole_grid_is_the_plain_bisections_bit_for_bit(case, request):
 def test_the_blocks_hold_their_points():
     """wheel_blocks: every wheel point lies in its block's box (both frames), no point is farther from the roll
     centre than its block's B_RMAX, and the last, shorter block is covered too (3,069 points = 191 x 16 + 13)."""
-    geo, track = _nominal()
-    wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, _s.WHEEL_SAMPLE_STEP, _s.RAIL_TABLE_STEP, 0.0)
-    sigma, b0 = np.array([1.0, -1.0]), np.array([geo.b0, geo.b0])
-    r_nom = np.array([geo.radius(0), geo.radius(1)])
-    radius = np.hypot(b0[:, None] + wy, -(r_nom[:, None] + wz))
-    blocks = _s.wheel_blocks(wy, wz, sigma, b0, r_nom, radius)
-    m = wy.shape[1]
+    K = _Kernel(*_nominal())
+    wy, wz, sigma, b0, r_nom, radius, blocks, m = K.wy, K.wz, K.sigma, K.b0, K.r_nom, K.radius, K.blocks, K.m
     assert m % _k.BLOCK_POINTS != 0 and blocks.shape == (2, -(-m // _k.BLOCK_POINTS), _k.NBLOCK)
     b = np.arange(m) // _k.BLOCK_POINTS
     for k in (0, 1):
@@ -192,45 +207,22 @@ def test_the_maximum_point_may_leave_the_rail_table_within_the_reach():
     5e-6 rad beyond that change kept one point, and 5e-6 rad before it (inside the reach 1e-5) the kept maximum
     was -1e300 against side_height's 0.477 m (120 such failures per side before the guard). The kept points must
     hold the maximum at every roll within the reach."""
-    from railwear.profiles import Profile
-
-    yy = np.linspace(-0.03, 0.035, 131)
-    rail = Profile(np.c_[yy, -yy**2 / 0.6], "rail", name="crown")
-    yw = np.linspace(-0.07, 0.06, 131)
-    cone = Profile(np.c_[yw, -0.2 * yw], "wheel", name="cone 0.2")
-    geo = WheelsetGeometry(wheel_left=cone, wheel_right=cone, r0=0.46, flange_back_distance=1.360)
-    track = Track(rail_left=rail, rail_right=rail, gauge=1.435, inclination=0.0, rail_offsets=(0.7475, 0.7475))
-    wy, wz, ws, zr, dzr, u0, du = _s.kernel_inputs(geo, track, 1e-3, _s.RAIL_TABLE_STEP, 0.0)
-    m = wy.shape[1]
-    sigma, b0 = np.array([1.0, -1.0]), np.array([geo.b0, geo.b0])
-    r_nom = np.array([geo.radius(0), geo.radius(1)])
-    radius = np.hypot(b0[:, None] + wy, -(r_nom[:, None] + wz))
-    levels, lg = _s.rail_bound_tables(zr, dzr, du)
-    blocks = _s.wheel_blocks(wy, wz, sigma, b0, r_nom, radius)
-    need, upos, gscr = np.empty(m), np.empty(m), np.empty((3, m))
+    K = _Kernel(*_crown_and_cone(), step=1e-3)
     checked = 0
     for side in (0, 1):
-        def args(phi):
-            return (0.0, phi, sigma[side], b0[side], r_nom[side], wy[side], wz[side], u0[side], du[side], zr[side],
-                    dzr[side], 0.0)
-
         rolls = np.linspace(-0.02, 0.02, 801)
-        owner = np.array([_k.side_height(*args(p))[1] for p in rolls])
+        owner = np.array([_k.side_height(*K.args(0.0, p, side))[1] for p in rolls])
         for k in np.flatnonzero(owner[1:] != owner[:-1])[:6]:  # where the maximum passes to another point
             a, b = rolls[k], rolls[k + 1]
             for _ in range(60):
                 c = 0.5 * (a + b)
-                a, b = (c, b) if _k.side_height(*args(c))[1] == owner[k] else (a, c)
+                a, b = (c, b) if _k.side_height(*K.args(0.0, c, side))[1] == owner[k] else (a, c)
             change = 0.5 * (a + b)
             for reach in (1e-5, 1e-6):
                 for phi in (change - 0.5 * reach, change + 0.5 * reach):
-                    cand = np.arange(m, dtype=np.int64)
-                    h, n = _k.candidate_height(*args(phi), cand, m, radius[side], levels[side], lg, reach, need,
-                                               upos, blocks[side], gscr)
-                    kept = cand[:n]
+                    _, kept = K.candidates(0.0, phi, side, reach)
                     for p in (change - 0.5 * reach, change + 0.5 * reach, phi - reach, phi + reach):
-                        c, s = np.cos(p), np.sin(p)
-                        best = max(_k._point_need(0.0, c, s, *args(p)[2:], i)[0] for i in kept)
-                        assert best == _k.side_height(*args(p))[0], (side, change, reach, phi, p)
+                        assert K.kept_maximum(0.0, p, side, kept) == _k.side_height(*K.args(0.0, p, side))[0], \
+                            (side, change, reach, phi, p)
                         checked += 1
     assert checked >= 64  # the case means something: changes of the maximum point were found on both sides
