@@ -37,6 +37,7 @@ from railwear._cache_guard import PACKAGE_DIR, cache_key, sweep_in_tree
 PRUNE_AGE_S = 3600.0
 #: the kernel modules a wear run compiles (railwear run); used by :func:`kernels_cold`
 RUN_KERNEL_MODULES = ("railwear.dynamics._kernels", "railwear.geometry._search_kernels",
+                      "railwear.geometry._prune_kernels", "railwear.geometry._rail_table_kernels",
                       "railwear.evolution._graph_kernels", "railwear.contact._kernels",
                       "railwear.dynamics._irregularity_kernels")
 

@@ -8,7 +8,7 @@ positive at -0.1 rad and negative at +0.1 rad, so a roll where both touch (h_lef
 found by bisection (rigid-body kinematics, e.g. Iwnicki (ed.), Handbook of Railway Vehicle Dynamics, 2006,
 ch. 4); each step drops the wheel points that cannot hold the maximum within the remaining bracket (a
 Lipschitz bound of each point, and one relative to the maximum point; blocks of 16 points bounded as a whole,
-_search_kernels.candidate_height), the same roll bit for bit as evaluating every point.
+_prune_kernels.candidate_height), the same roll bit for bit as evaluating every point.
 The rest position is the root of least height: where the height does not rise on both sides of the
 bisection's root (a large wheel's flank can make h_left - h_right turn and cross zero three times), the roll
 is marched for other roots (_search_kernels.rest_roll; ``RawContacts.marched`` marks those rows).
@@ -132,7 +132,7 @@ def kernel_inputs(wheelset: WheelsetGeometry, track: Track, wheel_step: float, r
 def rail_bound_tables(zr, dzr, du):
     """The range-maximum tables (2, NRAIL_BOUNDS, L, nu - 1) of both rails' slope and height bounds and the
     floor(log2) table (nu,)
-    that the pruned roll bisection reads (_search_kernels.rail_bounds); zr, dzr (2, nu) and du (2,) as
+    that the pruned roll bisection reads (_rail_table_kernels.rail_bounds); zr, dzr (2, nu) and du (2,) as
     ``kernel_inputs`` gives them."""
     nu = zr.shape[1]
     levels = np.empty((2, _k.NRAIL_BOUNDS, int(np.floor(np.log2(nu - 1))) + 1, nu - 1))
@@ -144,7 +144,7 @@ def rail_bound_tables(zr, dzr, du):
 
 def wheel_blocks(wy, wz, sigma, b0, r_nom, radius):
     """(2, nb, NBLOCK) the bounding boxes of every BLOCK_POINTS consecutive wheel points of each side, in the
-    search kernel's wheel frame (sigma (b0 + wy), -(r_nom + wz)) and the wheel's own (_search_kernels.B_*), with
+    search kernel's wheel frame (sigma (b0 + wy), -(r_nom + wz)) and the wheel's own (_prune_kernels.B_*), with
     the largest distance from the roll centre; the pruned bisection bounds a block's need with them."""
     wy, wz, radius = (np.asarray(a, dtype=float) for a in (wy, wz, radius))
     sigma, b0, r_nom = (np.asarray(a, dtype=float)[:, None] for a in (sigma, b0, r_nom))
@@ -201,7 +201,7 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
     work = np.empty(wy.shape[1])
     min_sep = int(np.ceil(SECOND_MIN_SEP / wheel_step))
     pivot = float(np.mean(r_nom)) if roll_mode == "rail" else 0.0
-    # scratch of the pruned roll bisection (_search_kernels.candidate_height): each wheel point's distance from
+    # scratch of the pruned roll bisection (_prune_kernels.candidate_height): each wheel point's distance from
     # the roll centre and range maxima of the rail cells' slope bounds and slope ranges
     radius = np.hypot(b0[:, None] + wy, pivot - (r_nom[:, None] + wz))
     levels, lg = rail_bound_tables(zr, dzr, du)
