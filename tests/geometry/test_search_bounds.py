@@ -1,7 +1,7 @@
 """The bounds of the pruned roll bisection (railwear/geometry/_prune_kernels.py, _rail_table_kernels.py): the rail
 cells' slope ranges and height bounds, the relative bound between a point and the maximum point, and the blocks of
-wheel points bounded as a whole. None of them may change a decision of the bisection: the tables stay the same bit for bit as the
-plain bisection over every point (the reference, ``prune=False``)."""
+wheel points bounded as a whole. None of them may change a decision of the bisection: the tables stay the same bit
+for bit as the plain bisection over every point (the reference, ``prune=False``)."""
 
 import numpy as np
 import pytest
