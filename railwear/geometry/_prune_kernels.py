@@ -71,11 +71,11 @@ def _run(cand, ncand, j):
 
 @numba.njit(cache=True)
 def _evaluate_runs(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand, ncand, levels, lg, need, upos,
-                   blocks, gscr):
+                   blocks, run_scr):
     """The maximum need over cand[:ncand] at the roll (c, s) = (cos, sin), the same number as side_height's over
     those points: a run of at least MIN_GROUP points of one block whose block bound lies below the exact need of
-    another run's middle point is not evaluated (gscr[0] at the run's start: its bound, -INF where the run lies off
-    the rail table; gscr[1], gscr[2]: the rotated block's centre u and half extent in u); every other point in
+    another run's middle point is not evaluated (run_scr[0] at the run's start: its bound, -INF where the run lies off
+    the rail table; run_scr[1], run_scr[2]: the rotated block's centre u and half extent in u); every other point in
     index order, its need and u into need, upos. Returns (best, its position in cand (-1: none on the table), the
     lower bound the runs were culled against)."""
     n = zr.shape[0]
@@ -98,8 +98,8 @@ def _evaluate_runs(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, ca
             ztc = yy * s + zp * c - pivot
             eu = blocks[b, B_EY] * ac + blocks[b, B_EZ] * as_  # the rotated box's extents
             ez = blocks[b, B_EY] * as_ + blocks[b, B_EZ] * ac
-            gscr[1, j] = uc
-            gscr[2, j] = eu
+            run_scr[1, j] = uc
+            run_scr[2, j] = eu
             if uc - eu >= u0 and uc + eu <= u_end:
                 ka, kb = _cells(uc - eu, uc + eu, u0, inv_du, n)
                 ub = _range_max(levels[3], lg, ka, kb) - (ztc - ez) + NEED_MARGIN
@@ -108,13 +108,13 @@ def _evaluate_runs(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, ca
                     best_lo = nd
             elif uc + eu < u0 - NEED_MARGIN or uc - eu > u_end + NEED_MARGIN:
                 ub = -INF  # the whole run lies off the rail table: every need is -INF
-        gscr[0, j] = ub
+        run_scr[0, j] = ub
         j = k
     # 2. every run that may hold the maximum, point by point, in index order (so istar is the plain one's)
     j = 0
     while j < ncand:
         b, k = _run(cand, ncand, j)
-        if gscr[0, j] >= best_lo and gscr[0, j] > -INF:
+        if run_scr[0, j] >= best_lo and run_scr[0, j] > -INF:
             for jj in range(j, k):
                 nd, upos[jj] = _point_need(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand[jj])
                 need[jj] = nd
@@ -127,7 +127,7 @@ def _evaluate_runs(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, ca
 
 @numba.njit(cache=True)
 def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand, ncand, radius, levels, lg,
-                     reach, need, upos, blocks, gscr):
+                     reach, need, upos, blocks, run_scr):
     """side_height over the kept points cand[:ncand] (index order, the same arithmetic), then the points
     that cannot hold the maximum anywhere within ``reach`` [rad] of phi are dropped from cand.
 
@@ -135,7 +135,7 @@ def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, c
     BLOCK_POINTS wheel points (``blocks`` (nb, NBLOCK), wheel_blocks) is first bounded as a whole: where the
     block's bound of the need lies below the exact need of another run's middle point, the run cannot hold the
     maximum, is not evaluated point by point, and is kept or dropped as a whole by the same two bounds with the
-    block's extents. gscr (3, m) scratch. Returns (h, new ncand)."""
+    block's extents. run_scr (3, m) scratch. Returns (h, new ncand)."""
     c = np.cos(phi)
     s = np.sin(phi)
     best = -INF
@@ -152,7 +152,7 @@ def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, c
                 istar = j
         return best, ncand
     best, istar, best_lo = _evaluate_runs(y, c, s, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, cand, ncand,
-                                          levels, lg, need, upos, blocks, gscr)
+                                          levels, lg, need, upos, blocks, run_scr)
     if istar < 0:  # nothing on the table yet: keep every point
         return best, ncand
     # 3. the bound of the maximum from below: best(phi') >= need_star(phi') >= best - L_star |phi' - phi|
@@ -172,11 +172,11 @@ def candidate_height(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, c
     j = 0
     while j < ncand:
         b, k = _run(cand, ncand, j)
-        ub = gscr[0, j]
+        ub = run_scr[0, j]
         if ub < best_lo or ub <= -INF:  # a run not evaluated: kept or dropped whole, by the block's bounds
             w = blocks[b, B_RMAX] * reach
-            lo = gscr[1, j] - gscr[2, j] - w
-            hi = gscr[1, j] + gscr[2, j] + w
+            lo = run_scr[1, j] - run_scr[2, j] - w
+            hi = run_scr[1, j] + run_scr[2, j] + w
             if ub <= -INF:  # off the table: kept while it can still reach the table
                 keep = hi + NEED_MARGIN >= u0 and lo - NEED_MARGIN <= u_end
             else:

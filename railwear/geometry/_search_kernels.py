@@ -169,28 +169,28 @@ def _containing(path, d, p, q):
 
 @numba.njit(cache=True)
 def _both(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, n0, n1, radius, levels, lg, reach, need,
-          upos, blocks, gscr):
+          upos, blocks, run_scr):
     """candidate_height of both sides at phi on the candidate lists of depth d (n0, n1 entries; pruned in place
     for ``reach``). Returns (h_left, new n0, h_right, new n1)."""
     hl, n0 = candidate_height(y, phi, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot,
-                              slots[d, 0], n0, radius[0], levels[0], lg, reach, need, upos, blocks[0], gscr)
+                              slots[d, 0], n0, radius[0], levels[0], lg, reach, need, upos, blocks[0], run_scr)
     hr, n1 = candidate_height(y, phi, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot,
-                              slots[d, 1], n1, radius[1], levels[1], lg, reach, need, upos, blocks[1], gscr)
+                              slots[d, 1], n1, radius[1], levels[1], lg, reach, need, upos, blocks[1], run_scr)
     return hl, n0, hr, n1
 
 
 @numba.njit(cache=True)
 def _heights(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d, radius, levels, lg, need,
-             upos, blocks, gscr):
+             upos, blocks, run_scr):
     """Both side heights at phi over the candidate lists of depth d (kept whole: valid within that cell)."""
     hl, _, hr, _ = _both(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, counts[d, 0],
-                         counts[d, 1], radius, levels, lg, INF, need, upos, blocks, gscr)
+                         counts[d, 1], radius, levels, lg, INF, need, upos, blocks, run_scr)
     return hl, hr
 
 
 @numba.njit(cache=True)
 def _bisect(y, lo, hi, falling, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d,
-            radius, levels, lg, need, upos, blocks, gscr, prune):
+            radius, levels, lg, need, upos, blocks, run_scr, prune):
     """The pruned bisection of h_left - h_right on [lo, hi] on the candidate lists of depth d (shrunk in place):
     ``falling`` True when the sign goes from > 0 at lo to <= 0 at hi. Returns (phi, h_left, h_right)."""
     nl = counts[d, 0]
@@ -199,7 +199,7 @@ def _bisect(y, lo, hi, falling, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, d
         mid = 0.5 * (lo + hi)
         reach = 0.5 * (hi - lo) if prune else INF
         hl, nl, hr, nr = _both(y, mid, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, nl, nr, radius,
-                               levels, lg, reach, need, upos, blocks, gscr)
+                               levels, lg, reach, need, upos, blocks, run_scr)
         if (hl - hr > 0.0) == falling:
             lo = mid
         else:
@@ -207,13 +207,13 @@ def _bisect(y, lo, hi, falling, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, d
     phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
     reach = 0.5 * (hi - lo) if prune else INF
     hl, nl, hr, nr = _both(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, nl, nr, radius,
-                           levels, lg, reach, need, upos, blocks, gscr)
+                           levels, lg, reach, need, upos, blocks, run_scr)
     return phi, hl, hr
 
 
 @numba.njit(cache=True)
 def _dip(y, a, m, b, sgn, g_m, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d, radius, levels,
-         lg, need, upos, blocks, gscr):
+         lg, need, upos, blocks, run_scr):
     """Golden-section search on [a, b] for the least sgn * g (g = h_left - h_right), from the interior point m
     where it is below both ends, until g changes sign, the bracket is DIP_TOL wide or DIP_STEPS probes are spent.
     Candidate lists of depth d (valid on [a, b]). Returns (phi, g) of the least value found."""
@@ -226,7 +226,7 @@ def _dip(y, a, m, b, sgn, g_m, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot,
         else:
             x = m + GOLDEN * (b - m)
         h0, h1 = _heights(y, x, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, d, radius, levels,
-                          lg, need, upos, blocks, gscr)
+                          lg, need, upos, blocks, run_scr)
         fx = sgn * (h0 - h1)
         if fx < fm:
             if x < m:
@@ -245,13 +245,13 @@ def _dip(y, a, m, b, sgn, g_m, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot,
 
 @numba.njit(cache=True)
 def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, radius, levels, lg, slots,
-              counts, path, need, upos, blocks, gscr, prune):
+              counts, path, need, upos, blocks, run_scr, prune):
     """Roll [rad] of the rigid rest position at shift y [m] and both side heights [m] there.
 
     The pruned (prune False: plain) bisection of h_left - h_right on [-phi_max, phi_max]; where its root fails the
     local test, the march for the root of least height (see the comment above). slots (D, 2, m) int64 and
     counts (D, 2) int64 hold the candidate lists of each bisection depth (the last depth is the march's
-    scratch), path (D, 2) the bisection's cells; blocks, levels, need, upos, gscr as candidate_height's. The
+    scratch), path (D, 2) the bisection's cells; blocks, levels, need, upos, run_scr as candidate_height's. The
     bracket's ends are evaluated over every point (by blocks when pruning: _evaluate_runs).
     Returns (status, phi, h_left, h_right, marched): status 0, 1 = the bracket holds no sign change, 2 = the
     candidate storage is too shallow for phi_tol; marched True where the local test failed.
@@ -273,9 +273,9 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
             c = np.cos(x)
             s = np.sin(x)
             hl, _, _ = _evaluate_runs(y, c, s, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0],
-                                      pivot, slots[0, 0], m, levels[0], lg, need, upos, blocks[0], gscr)
+                                      pivot, slots[0, 0], m, levels[0], lg, need, upos, blocks[0], run_scr)
             hr, _, _ = _evaluate_runs(y, c, s, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1],
-                                      pivot, slots[0, 1], m, levels[1], lg, need, upos, blocks[1], gscr)
+                                      pivot, slots[0, 1], m, levels[1], lg, need, upos, blocks[1], run_scr)
         else:
             hl, _ = side_height(y, x, sigma[0], b0[0], r_nom[0], wy[0], wz[0], u0[0], du[0], zr[0], dzr[0], pivot)
             hr, _ = side_height(y, x, sigma[1], b0[1], r_nom[1], wy[1], wz[1], u0[1], du[1], zr[1], dzr[1], pivot)
@@ -299,7 +299,7 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
             reach = INF  # keeps every point
         hl, counts[d, 0], hr, counts[d, 1] = _both(y, mid, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots,
                                                    d, counts[d, 0], counts[d, 1], radius, levels, lg, reach, need,
-                                                   upos, blocks, gscr)
+                                                   upos, blocks, run_scr)
         if hl - hr > 0.0:
             lo = mid
         else:
@@ -310,7 +310,7 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
     phi = 0.5 * (lo + hi)  # within reach of the last midpoint: the kept points hold the maxima
     reach = 0.5 * (hi - lo) if prune else INF
     hl, _, hr, _ = _both(y, phi, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, d, counts[d, 0],
-                         counts[d, 1], radius, levels, lg, reach, need, upos, blocks, gscr)
+                         counts[d, 1], radius, levels, lg, reach, need, upos, blocks, run_scr)
     if d == 0:
         return 0, phi, hl, hr, False
     best = max(hl, hr)
@@ -320,9 +320,9 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
     x_r = min(phi1 + LOCAL_STEP, phi_max)
     k = _containing(path, d, x_l, x_r)
     h0, h1 = _heights(y, x_l, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k, radius, levels,
-                      lg, need, upos, blocks, gscr)
+                      lg, need, upos, blocks, run_scr)
     h2, h3 = _heights(y, x_r, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k, radius, levels,
-                      lg, need, upos, blocks, gscr)
+                      lg, need, upos, blocks, run_scr)
     if max(h0, h1) > best + LOCAL_RISE and max(h2, h3) > best + LOCAL_RISE:
         return 0, phi, hl, hr, False
     # 2. the march to both ends of +-PHI_REST (or to the local test's point, where the root lies beyond)
@@ -347,7 +347,7 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
                 last = True
             k = _containing(path, d, min(x, x_prev), max(x, x_prev))
             hx0, hx1 = _heights(y, x, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr, pivot, slots, counts, k, radius,
-                                levels, lg, need, upos, blocks, gscr)
+                                levels, lg, need, upos, blocks, run_scr)
             gx = hx0 - hx1
             n_roots = 0
             if (gx > 0.0) != (g_prev > 0.0):  # a sign change between the two: its root
@@ -361,7 +361,7 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
                 hi_d = max(x_pp, x)
                 k = _containing(path, d, lo_d, hi_d)
                 xs, gs = _dip(y, lo_d, x_prev, hi_d, 1.0 if g_prev > 0.0 else -1.0, g_prev, sigma, b0, r_nom, wy, wz,
-                              u0, du, zr, dzr, pivot, slots, counts, k, radius, levels, lg, need, upos, blocks, gscr)
+                              u0, du, zr, dzr, pivot, slots, counts, k, radius, levels, lg, need, upos, blocks, run_scr)
                 if (gs > 0.0) != (g_prev > 0.0):
                     n_roots = 2
                     ra = lo_d
@@ -374,7 +374,7 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
                     g_ra = gs
                 _copy_slot(slots, counts, scratch, _containing(path, d, ra, rb))
                 r, hr0, hr1 = _bisect(y, ra, rb, g_ra > 0.0, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr,
-                                      pivot, slots, counts, scratch, radius, levels, lg, need, upos, blocks, gscr,
+                                      pivot, slots, counts, scratch, radius, levels, lg, need, upos, blocks, run_scr,
                                       prune)
                 if max(hr0, hr1) < best - HEIGHT_GAIN:
                     best = max(hr0, hr1)
@@ -392,7 +392,7 @@ def rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, 
 @numba.njit(cache=True)
 def contact_search(y_grid, roll_mode, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du, zr, dzr,
                    prominence, max_gap, min_sep, out_rigid, out_index, out_frac, out_gap, work,
-                   radius, levels, lg, slots, counts, path, need, upos, blocks, gscr, out_status, out_marched,
+                   radius, levels, lg, slots, counts, path, need, upos, blocks, run_scr, out_status, out_marched,
                    prune=True):
     """Rigid contact search on a grid of lateral shifts.
 
@@ -414,7 +414,7 @@ def contact_search(y_grid, roll_mode, pivot, phi_max, phi_tol, sigma, b0, r_nom,
     radius : (2, m) distance of every wheel point from the roll centre [m] (fixed wheel frame)
     levels : (2, NRAIL_BOUNDS, L, nu - 1) the rails' range-maximum tables of slope and height bounds
         (rail_bounds), lg : (nu,) int64 floor(log2) table
-    slots, counts, path, need, upos, gscr : scratch of rest_roll
+    slots, counts, path, need, upos, run_scr : scratch of rest_roll
     blocks : (2, nb, NBLOCK) the wheel points' blocks (search.wheel_blocks)
     out_status : (2,) int64, on failure the status and the index k of the shift
     out_marched : (ny,) bool, True where the bisection's root failed rest_roll's local test and the roll was
@@ -430,7 +430,7 @@ def contact_search(y_grid, roll_mode, pivot, phi_max, phi_tol, sigma, b0, r_nom,
         if roll_mode == 0:
             status, phi, hl, hr, marched = rest_roll(y, pivot, phi_max, phi_tol, sigma, b0, r_nom, wy, wz, u0, du,
                                                      zr, dzr, radius, levels, lg, slots, counts, path, need, upos,
-                                                     blocks, gscr,
+                                                     blocks, run_scr,
                                                      prune)
             out_marched[k] = marched
             if status != 0:

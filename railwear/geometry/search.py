@@ -131,9 +131,8 @@ def kernel_inputs(wheelset: WheelsetGeometry, track: Track, wheel_step: float, r
 
 def rail_bound_tables(zr, dzr, du):
     """The range-maximum tables (2, NRAIL_BOUNDS, L, nu - 1) of both rails' slope and height bounds and the
-    floor(log2) table (nu,)
-    that the pruned roll bisection reads (_rail_table_kernels.rail_bounds); zr, dzr (2, nu) and du (2,) as
-    ``kernel_inputs`` gives them."""
+    floor(log2) table (nu,) that the pruned roll bisection reads (_rail_table_kernels.rail_bounds); zr, dzr
+    (2, nu) and du (2,) as ``kernel_inputs`` gives them."""
     nu = zr.shape[1]
     levels = np.empty((2, _k.NRAIL_BOUNDS, int(np.floor(np.log2(nu - 1))) + 1, nu - 1))
     lg = np.empty(nu, dtype=np.int64)
@@ -216,13 +215,13 @@ def search(wheelset: WheelsetGeometry, track: Track, y, roll_mode: str = "axle",
     path = np.empty((depth, 2))
     need = np.empty(wy.shape[1])
     upos = np.empty(wy.shape[1])
-    gscr = np.empty((3, wy.shape[1]))
+    run_scr = np.empty((3, wy.shape[1]))
     out_status = np.zeros(2, dtype=np.int64)
     out_marched = np.zeros(ny, dtype=np.bool_)
     status = _k.contact_search(y, ROLL_MODES[roll_mode], pivot, PHI_MAX, PHI_TOL, sigma, b0, r_nom, wy, wz, u0,
                                du, zr, dzr, SECOND_PROMINENCE, SECOND_MAX_GAP, min_sep, out_rigid, out_index,
                                out_frac, out_gap, work, radius, levels, lg, slots, counts, path, need, upos,
-                               blocks, gscr, out_status, out_marched, bool(prune))
+                               blocks, run_scr, out_status, out_marched, bool(prune))
     if status == 1:
         raise RuntimeError(f"contact search: no roll angle within ±{PHI_MAX} rad makes both wheels touch "
                            f"at y = {y[out_status[1]]:.6g} m (is the shift beyond the flanges?)")

@@ -53,7 +53,7 @@ class _Kernel:
         self.radius = np.hypot(self.b0[:, None] + self.wy, -(self.r_nom[:, None] + self.wz))
         self.levels, self.lg = _s.rail_bound_tables(self.zr, self.dzr, self.du)
         self.blocks = _s.wheel_blocks(self.wy, self.wz, self.sigma, self.b0, self.r_nom, self.radius)
-        self.need, self.upos, self.gscr = np.empty(self.m), np.empty(self.m), np.empty((3, self.m))
+        self.need, self.upos, self.run_scr = np.empty(self.m), np.empty(self.m), np.empty((3, self.m))
 
     def args(self, y, phi, side):
         """side_height's arguments."""
@@ -64,7 +64,7 @@ class _Kernel:
         """candidate_height over every point (or ``cand``): (h, the kept points)."""
         cand = np.arange(self.m, dtype=np.int64) if cand is None else cand
         h, n = _k.candidate_height(*self.args(y, phi, side), cand, cand.size, self.radius[side], self.levels[side],
-                                   self.lg, reach, self.need, self.upos, self.blocks[side], self.gscr)
+                                   self.lg, reach, self.need, self.upos, self.blocks[side], self.run_scr)
         return h, cand[:n].copy()
 
     def kept_maximum(self, y, p, side, kept):
@@ -107,7 +107,7 @@ def test_the_relative_bound_and_the_blocks_drop_more_points_and_keep_the_maximum
             # the absolute rule over every point: need_j + (G_j + 1) R_j reach >= best - (G_* + 1) R_* reach
             full = np.empty(K.m)
             _k.candidate_height(*K.args(y, phi, side), np.arange(K.m, dtype=np.int64), K.m, K.radius[side],
-                                K.levels[side], K.lg, _k.INF, full, K.upos, K.blocks[side], K.gscr)
+                                K.levels[side], K.lg, _k.INF, full, K.upos, K.blocks[side], K.run_scr)
             on = full > -_k.INF
             w = K.radius[side] * reach
             lo = np.clip(((K.upos - w - K.u0[side]) / K.du[side]).astype(int), 0, K.zr.shape[1] - 2)

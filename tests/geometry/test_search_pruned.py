@@ -77,12 +77,12 @@ def test_the_kept_points_hold_the_maximum_within_the_reach():
         radius = np.hypot(geo.b0 + wy[side], -(geo.radius(side) + wz[side]))
         blocks = _s.wheel_blocks(wy, wz, (1.0, -1.0), (geo.b0, geo.b0), (geo.radius(0), geo.radius(1)),
                                  np.vstack([radius, radius]))[side]
-        gscr = np.empty((3, m))
+        run_scr = np.empty((3, m))
         for y, phi, reach in ((0.0, 0.0, 1e-3), (0.008, -0.004, 2e-4), (-0.009, 0.003, 1e-5), (0.0092, 0.0, 0.05)):
             cand = np.arange(m, dtype=np.int64)
             h, n = _k.candidate_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
                                        du[side], zr[side], dzr[side], 0.0, cand, m, radius, levels[side], lg, reach,
-                                       need, upos, blocks, gscr)
+                                       need, upos, blocks, run_scr)
             assert h == _k.side_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
                                        du[side], zr[side], dzr[side])[0]
             dropped += m - n
