@@ -357,7 +357,11 @@ def reduced_force_kernel(q, qd, t, ledger, params, y_start, y_step, roll_tab, el
     rec[RR_ROLL] = roll
     rec[RR_Z] = zc + zi
     rigid = work[4:6]
-    lookup_contact(y_start, y_step, roll_tab, elev_tab, data, y_rel, pats, rigid)
+    # beyond the valid range (a later RK stage may reach there; only a step's first stage ends the run) the patches
+    # are the edge node's, as the loads there are (reduced_constraints.extend_valid_range): at the table's own y
+    # the next node's flange patch took the edge's tread load in its slot (review 2026-12-18)
+    y_look = min(max(y_rel, params[P_YMIN]), params[P_YMAX])
+    lookup_contact(y_start, y_step, roll_tab, elev_tab, data, y_look, pats, rigid)
 
     cpsi = math.cos(psi_rel)
     spsi = math.sin(psi_rel)

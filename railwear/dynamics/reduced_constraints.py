@@ -151,8 +151,9 @@ def extend_valid_range(stat, y_start: float, y_step: float, y_lo: float, y_hi: f
     of 0.5 MN. The force kernel interpolates between the edge node and the next one, so a stage that reached
     0.05 mm beyond the edge felt -14.6 MN (measured on the nominal model) for one RK stage; only a step's first
     stage ends the run ("left_table_range"), so a step whose later stage grazed the edge went on with that
-    impulse. With the tangent lines it feels the edge's force and the run still ends at the next first stage
-    outside the range."""
+    impulse. With the tangent lines, and the patches looked up at y clamped to the valid range (the force
+    kernel, so that the edge's loads sit in the edge's patches), it feels the edge, and the run still ends at
+    the next first stage outside the range."""
     stat = np.asarray(stat, dtype=float)
     for name, value in (("y_step", y_step), ("y_start", y_start), ("y_lo", y_lo), ("y_hi", y_hi)):
         if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value)):

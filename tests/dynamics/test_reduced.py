@@ -230,28 +230,33 @@ def test_the_seam_reduced_against_the_elastic_kernel_at_quasi_static_states(mode
 
 
 def test_a_stage_just_beyond_the_valid_range_feels_the_edge_not_the_unsolved_rows(model_factory, s1002_table):
-    # the seam table -> force kernel beyond [y_lo, y_hi] (docs/dynamics.md, "Where it is valid"): 0.05 mm beyond
-    # the edge node (6.2 mm on new S1002/60E1) the kernel interpolated towards the next node's unsolved balance,
-    # Q_y = -14.6 MN and z_c = -3.5 mm, an impulse that a step's later stages took without ending the run (only
-    # the first stage sets the out-of-table flag); now the edge's tangent lines: the edge's lateral normal force
-    # and its z_c, phi_c continued
+    # the seam table -> force kernel beyond [y_lo, y_hi] (docs/dynamics.md, "Where it is valid"): a later RK stage
+    # may land beyond the edge node (6.2 mm on new S1002/60E1); only a step's first stage ends the run. Before
+    # 2026-12-18 the kernel interpolated towards the next node's unsolved balance there: Q_y = -14.6 MN and
+    # z_c = -3.5 mm 0.05 mm beyond. With the rows continuing the edge but the patches looked up at the stage's own
+    # y, the next node's flange patch took the edge's tread load in its slot: the load balance had no positive
+    # solution, and Q_y (+65 ... +112 kN against -70 kN at the edge), the yaw moment (-0.37 MNm against
+    # -0.03) and the patch power (0.6-0.9 MW against 12.5 kW) changed from call to call (review 2). Now every
+    # call, the first after the edge included (a stage is one call), feels the edge, plus the suspension's change.
     from railwear.dynamics import _kernels as K
     from railwear.dynamics.reduced import _make_force_function
 
     susp = {"lateral_stiffness_N_per_m": 7.4e6, "yaw_stiffness_Nm_per_rad": 6.28e7}
     reduced = build_reduced(_reduced(model_factory, speed=44.44, suspension=susp), duration=0.1, table=s1002_table)
     force = _make_force_function(reduced)
+    rec = reduced.buffers["rec"]
     y_lo, y_hi = reduced.params[K.P_YMIN], reduced.params[K.P_YMAX]
     step = s1002_table.y_step
-    seen = {}
-    for y in (y_hi, y_hi + 0.5 * step, y_lo, y_lo - 0.5 * step):
-        for _ in range(12):  # the spin and load-transfer warm starts settle
-            gen = np.array(force(None, 0.0, 0, [y, 0.0], [0.0, 0.0]))
-        seen[y] = (gen[0], reduced.buffers["rec"][R.RR_Z])
-    for edge, beyond in ((y_hi, y_hi + 0.5 * step), (y_lo, y_lo - 0.5 * step)):
-        (q_edge, z_edge), (q_beyond, z_beyond) = seen[edge], seen[beyond]
-        assert np.sign(q_beyond) == np.sign(q_edge) and abs(q_beyond) < 1.5 * abs(q_edge), (q_edge, q_beyond)
-        assert abs(z_beyond - z_edge) < 0.1e-3, (z_edge, z_beyond)  # measured 16 µm (before: 3.9 mm)
+    for edge, beyond in ((y_hi, y_hi + 0.5 * step), (y_lo, y_lo - 0.5 * step), (y_hi, y_hi + 2.0 * step)):
+        for _ in range(12):  # the spin and load-transfer warm starts settle at the edge
+            at_edge = np.array(force(None, 0.0, 0, [edge, 0.0], [0.0, 0.0]))
+        p_edge, z_edge = rec[R.RR_P_PATCH], rec[R.RR_Z]
+        for _ in range(3):  # measured within 2.3 %, 0.5 %, 2.1 % of the edge's from the first call on
+            gen = np.array(force(None, 0.0, 0, [beyond, 0.0], [0.0, 0.0]))
+            assert abs(gen[0] / at_edge[0] - 1.0) < 0.05, (edge, at_edge[0], gen[0])
+            assert abs(gen[1] / at_edge[1] - 1.0) < 0.05, (edge, at_edge[1], gen[1])
+            assert abs(rec[R.RR_P_PATCH] / p_edge - 1.0) < 0.05, (edge, p_edge, rec[R.RR_P_PATCH])
+            assert abs(rec[R.RR_Z] - z_edge) < 0.1e-3, (z_edge, rec[R.RR_Z])  # on the edge's tangent line
 
 
 def test_reduced_dissipates_like_the_elastic_model_on_a_lateral_sine(model_factory, s1002_table):
