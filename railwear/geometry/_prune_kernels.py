@@ -40,9 +40,9 @@ B_YY, B_ZZ = 0, 1  # the centre of its bounding box in the kernel's wheel frame,
 B_EY, B_EZ = 2, 3  # the box's half extents [m]
 B_RMAX = 4  # the largest distance of its points from the roll centre [m]
 B_WY, B_WZ = 5, 6  # the box's centre in the wheel's own coordinates wy, wz [m]
-NBLOCK = 7
-BLOCK_POINTS = 16
-MIN_GROUP = 8
+NBLOCK = 7  # the fields of a block
+BLOCK_POINTS = 16  # wheel points per block: 0.8 mm of arc at 50 µm (chosen, not tuned)
+MIN_GROUP = 8  # fewer kept points of one block are evaluated one by one (chosen, not tuned)
 
 
 @numba.njit(cache=True, inline="always")
