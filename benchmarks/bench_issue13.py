@@ -14,7 +14,8 @@ about the other jobs than about railwear; the load is printed):
    stage only, docs/wear.md "Deposit quadrature") beside the default "stages";
 4. FASTSIM 20×20 in a jitted loop [cells/s];
 5. graph WENO5 on 2,000 nodes [steps/s] (benchmarks/bench_evolution.py);
-6. the cost split of one RK44 step of row 3 and the ratio step / compiled work (target ≤ 1.5).
+6. the cost split of one RK44 step of row 3, every part on the run's own force calls (their times and states,
+   captured), and the ratio step / compiled work (target ≤ 1.5).
 
     .venv/bin/python benchmarks/bench_issue13.py [--wear-km KM] [--steps-100k N] [--quick] [--from-run DIR]
 

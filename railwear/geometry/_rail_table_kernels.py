@@ -28,6 +28,7 @@ def _rail_height(u, u0, du, zr, dzr):
     return ((2.0 * f3 - 3.0 * f2 + 1.0) * zr[k] + (f3 - 2.0 * f2 + f) * du * dzr[k]
             + (-2.0 * f3 + 3.0 * f2) * zr[k + 1] + (f3 - f2) * du * dzr[k + 1])
 
+
 @numba.njit(cache=True)
 def cell_slope_bounds(zr, dzr, du, out):
     """Per rail-table cell k the bound 1.5 |zr[k+1] - zr[k]| / du + |dzr[k]| + |dzr[k+1]| of |dZ/du| on it."""

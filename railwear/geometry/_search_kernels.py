@@ -11,11 +11,8 @@ from __future__ import annotations
 import numpy as np
 import numba
 
-from ._prune_kernels import (BLOCK_POINTS, B_EY, B_EZ, B_RMAX, B_WY, B_WZ, B_YY, B_ZZ, MIN_GROUP,  # noqa: F401
-                             NBLOCK, NEED_MARGIN, _evaluate_runs, _point_need, candidate_height)
-from ._rail_table_kernels import (INF, NRAIL_BOUNDS, SLOPE_PAD, _rail_height, _range_max,  # noqa: F401
-                                  build_range_max, cell_height_bounds, cell_slope_bounds, cell_slope_range,
-                                  rail_bounds)
+from ._prune_kernels import _evaluate_runs, candidate_height
+from ._rail_table_kernels import INF, _rail_height
 
 
 @numba.njit(cache=True)

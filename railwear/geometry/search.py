@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _prune_kernels as _pk
+from . import _rail_table_kernels as _rk
 from . import _search_kernels as _k
 from .track import RAIL_TABLE_STEP, Track, WheelsetGeometry
 
@@ -134,10 +136,10 @@ def rail_bound_tables(zr, dzr, du):
     floor(log2) table (nu,) that the pruned roll bisection reads (_rail_table_kernels.rail_bounds); zr, dzr
     (2, nu) and du (2,) as ``kernel_inputs`` gives them."""
     nu = zr.shape[1]
-    levels = np.empty((2, _k.NRAIL_BOUNDS, int(np.floor(np.log2(nu - 1))) + 1, nu - 1))
+    levels = np.empty((2, _rk.NRAIL_BOUNDS, int(np.floor(np.log2(nu - 1))) + 1, nu - 1))
     lg = np.empty(nu, dtype=np.int64)
     for k in (0, 1):
-        _k.rail_bounds(zr[k], dzr[k], du[k], levels[k], lg)
+        _rk.rail_bounds(zr[k], dzr[k], du[k], levels[k], lg)
     return levels, lg
 
 
@@ -148,20 +150,20 @@ def wheel_blocks(wy, wz, sigma, b0, r_nom, radius):
     wy, wz, radius = (np.asarray(a, dtype=float) for a in (wy, wz, radius))
     sigma, b0, r_nom = (np.asarray(a, dtype=float)[:, None] for a in (sigma, b0, r_nom))
     m = wy.shape[1]
-    nb = -(-m // _k.BLOCK_POINTS)
+    nb = -(-m // _pk.BLOCK_POINTS)
     # the last block padded with its last point (the same box)
-    take = np.minimum(np.arange(nb * _k.BLOCK_POINTS), m - 1).reshape(nb, _k.BLOCK_POINTS)
+    take = np.minimum(np.arange(nb * _pk.BLOCK_POINTS), m - 1).reshape(nb, _pk.BLOCK_POINTS)
     lo_y, hi_y = wy[:, take].min(axis=2), wy[:, take].max(axis=2)
     lo_z, hi_z = wz[:, take].min(axis=2), wz[:, take].max(axis=2)
     cy, cz = 0.5 * (lo_y + hi_y), 0.5 * (lo_z + hi_z)
     pad = 1e-12  # [m] covers the rounding of the extents (1e-16 m)
-    out = np.empty((2, nb, _k.NBLOCK))
-    out[:, :, _k.B_WY], out[:, :, _k.B_WZ] = cy, cz
-    out[:, :, _k.B_YY] = sigma * (b0 + cy)
-    out[:, :, _k.B_ZZ] = -(r_nom + cz)
-    out[:, :, _k.B_EY] = 0.5 * (hi_y - lo_y) + pad
-    out[:, :, _k.B_EZ] = 0.5 * (hi_z - lo_z) + pad
-    out[:, :, _k.B_RMAX] = radius[:, take].max(axis=2)
+    out = np.empty((2, nb, _pk.NBLOCK))
+    out[:, :, _pk.B_WY], out[:, :, _pk.B_WZ] = cy, cz
+    out[:, :, _pk.B_YY] = sigma * (b0 + cy)
+    out[:, :, _pk.B_ZZ] = -(r_nom + cz)
+    out[:, :, _pk.B_EY] = 0.5 * (hi_y - lo_y) + pad
+    out[:, :, _pk.B_EZ] = 0.5 * (hi_z - lo_z) + pad
+    out[:, :, _pk.B_RMAX] = radius[:, take].max(axis=2)
     return out
 
 

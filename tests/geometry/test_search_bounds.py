@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 
 from railwear.geometry import Track, WheelsetGeometry
+from railwear.geometry import _prune_kernels as _pk
+from railwear.geometry import _rail_table_kernels as _rk
 from railwear.geometry import _search_kernels as _k
 from railwear.geometry import search as _s
 from railwear.profiles import rail_60e1, read_profile, s1002
@@ -63,13 +65,13 @@ class _Kernel:
     def candidates(self, y, phi, side, reach, cand=None):
         """candidate_height over every point (or ``cand``): (h, the kept points)."""
         cand = np.arange(self.m, dtype=np.int64) if cand is None else cand
-        h, n = _k.candidate_height(*self.args(y, phi, side), cand, cand.size, self.radius[side], self.levels[side],
+        h, n = _pk.candidate_height(*self.args(y, phi, side), cand, cand.size, self.radius[side], self.levels[side],
                                    self.lg, reach, self.need, self.upos, self.blocks[side], self.run_scr)
         return h, cand[:n].copy()
 
     def kept_maximum(self, y, p, side, kept):
         c, s = np.cos(p), np.sin(p)
-        return max(_k._point_need(y, c, s, *self.args(y, p, side)[2:], i)[0] for i in kept)
+        return max(_pk._point_need(y, c, s, *self.args(y, p, side)[2:], i)[0] for i in kept)
 
 
 def test_the_cell_bounds_hold_the_rail_on_every_cell():
@@ -81,8 +83,8 @@ def test_the_cell_bounds_hold_the_rail_on_every_cell():
     f = np.linspace(0.0, 1.0, 2001)[None, :]
     height, slope = _hermite(z, m, h, f)
     smax, sneg, zmax = np.empty(z.size - 1), np.empty(z.size - 1), np.empty(z.size - 1)
-    _k.cell_slope_range(z, m, h, smax, sneg)
-    _k.cell_height_bounds(z, m, h, zmax)
+    _rk.cell_slope_range(z, m, h, smax, sneg)
+    _rk.cell_height_bounds(z, m, h, zmax)
     scale = np.abs(slope).max(axis=1)
     assert np.all(slope.max(axis=1) <= smax) and np.all(slope.min(axis=1) >= -sneg)
     # exact up to the pad and the sampling of the vertex (1/2000 of a cell: (5e-4)^2 of the quadratic's spread)
@@ -106,16 +108,16 @@ def test_the_relative_bound_and_the_blocks_drop_more_points_and_keep_the_maximum
             assert h == _k.side_height(*K.args(y, phi, side))[0]
             # the absolute rule over every point: need_j + (G_j + 1) R_j reach >= best - (G_* + 1) R_* reach
             full = np.empty(K.m)
-            _k.candidate_height(*K.args(y, phi, side), np.arange(K.m, dtype=np.int64), K.m, K.radius[side],
+            _pk.candidate_height(*K.args(y, phi, side), np.arange(K.m, dtype=np.int64), K.m, K.radius[side],
                                 K.levels[side], K.lg, _k.INF, full, K.upos, K.blocks[side], K.run_scr)
             on = full > -_k.INF
             w = K.radius[side] * reach
             lo = np.clip(((K.upos - w - K.u0[side]) / K.du[side]).astype(int), 0, K.zr.shape[1] - 2)
             hi = np.clip(((K.upos + w - K.u0[side]) / K.du[side]).astype(int), 0, K.zr.shape[1] - 2)
-            g = np.array([_k._range_max(K.levels[side, 0], K.lg, a, b) for a, b in zip(lo, hi)])
+            g = np.array([_rk._range_max(K.levels[side, 0], K.lg, a, b) for a, b in zip(lo, hi)])
             star = int(np.argmax(full))
-            floor = h - (g[star] + 1.0) * w[star] - _k.NEED_MARGIN
-            absolute = np.count_nonzero(on & (full + (g + 1.0) * w + _k.NEED_MARGIN >= floor))
+            floor = h - (g[star] + 1.0) * w[star] - _pk.NEED_MARGIN
+            absolute = np.count_nonzero(on & (full + (g + 1.0) * w + _pk.NEED_MARGIN >= floor))
             if reach <= 2e-4:
                 ratios.append(np.count_nonzero(np.isin(kept, np.flatnonzero(on))) / absolute)
             for p in phi + reach * rng.uniform(-1.0, 1.0, 40):
@@ -163,15 +165,15 @@ def test_the_blocks_hold_their_points():
     centre than its block's B_RMAX, and the last, shorter block is covered too (3,069 points = 191 x 16 + 13)."""
     K = _Kernel(*_nominal())
     wy, wz, sigma, b0, r_nom, radius, blocks, m = K.wy, K.wz, K.sigma, K.b0, K.r_nom, K.radius, K.blocks, K.m
-    assert m % _k.BLOCK_POINTS != 0 and blocks.shape == (2, -(-m // _k.BLOCK_POINTS), _k.NBLOCK)
-    b = np.arange(m) // _k.BLOCK_POINTS
+    assert m % _pk.BLOCK_POINTS != 0 and blocks.shape == (2, -(-m // _pk.BLOCK_POINTS), _pk.NBLOCK)
+    b = np.arange(m) // _pk.BLOCK_POINTS
     for k in (0, 1):
         B = blocks[k, b]
-        assert np.all(np.abs(wy[k] - B[:, _k.B_WY]) <= B[:, _k.B_EY])
-        assert np.all(np.abs(wz[k] - B[:, _k.B_WZ]) <= B[:, _k.B_EZ])
-        assert np.all(np.abs(sigma[k] * (b0[k] + wy[k]) - B[:, _k.B_YY]) <= B[:, _k.B_EY])
-        assert np.all(np.abs(-(r_nom[k] + wz[k]) - B[:, _k.B_ZZ]) <= B[:, _k.B_EZ])
-        assert np.all(radius[k] <= B[:, _k.B_RMAX])
+        assert np.all(np.abs(wy[k] - B[:, _pk.B_WY]) <= B[:, _pk.B_EY])
+        assert np.all(np.abs(wz[k] - B[:, _pk.B_WZ]) <= B[:, _pk.B_EZ])
+        assert np.all(np.abs(sigma[k] * (b0[k] + wy[k]) - B[:, _pk.B_YY]) <= B[:, _pk.B_EY])
+        assert np.all(np.abs(-(r_nom[k] + wz[k]) - B[:, _pk.B_ZZ]) <= B[:, _pk.B_EZ])
+        assert np.all(radius[k] <= B[:, _pk.B_RMAX])
 
 
 def test_the_pruned_search_runs_without_the_jit():

@@ -1,4 +1,4 @@
-"""The roll bisection on a shrinking candidate set (railwear/geometry/_search_kernels.candidate_height) must
+"""The roll bisection on a shrinking candidate set (railwear/geometry/_prune_kernels.candidate_height) must
 take the same decisions as the plain bisection over every wheel point: the table is the same bit for bit.
 The reference here is the plain bisection written out with the kernel's own side_height."""
 
@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 
 from railwear.geometry import Track, WheelsetGeometry
+from railwear.geometry import _prune_kernels as _pk
+from railwear.geometry import _rail_table_kernels as _rk
 from railwear.geometry import _search_kernels as _k
 from railwear.geometry import search as _s
 from railwear.profiles import rail_54e1, rail_60e1, s1002
@@ -80,7 +82,7 @@ def test_the_kept_points_hold_the_maximum_within_the_reach():
         run_scr = np.empty((3, m))
         for y, phi, reach in ((0.0, 0.0, 1e-3), (0.008, -0.004, 2e-4), (-0.009, 0.003, 1e-5), (0.0092, 0.0, 0.05)):
             cand = np.arange(m, dtype=np.int64)
-            h, n = _k.candidate_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
+            h, n = _pk.candidate_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
                                        du[side], zr[side], dzr[side], 0.0, cand, m, radius, levels[side], lg, reach,
                                        need, upos, blocks, run_scr)
             assert h == _k.side_height(y, phi, sig, geo.b0, geo.radius(side), wy[side], wz[side], u0[side],
@@ -95,7 +97,7 @@ def test_the_kept_points_hold_the_maximum_within_the_reach():
                 zz = -(geo.radius(side) + wz[side, kept])
                 yt = yy * c - zz * s + y
                 zt = yy * s + zz * c
-                zrail = np.array([_k._rail_height(sig * v, u0[side], du[side], zr[side], dzr[side]) for v in yt])
+                zrail = np.array([_rk._rail_height(sig * v, u0[side], du[side], zr[side], dzr[side]) for v in yt])
                 assert np.max(np.where(zrail > -1e299, zrail - zt, -np.inf)) == pytest.approx(full, abs=1e-14)
     assert dropped > 0  # the test means something: points were dropped
 
